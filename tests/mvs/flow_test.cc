@@ -217,3 +217,101 @@ TEST(FlowChain, SnapshotMovesAsTheChainDidAndStaysWhileTheChainGoesOn) {
 
 }  // namespace
 }  // namespace mkpose
+
+#include "mkpose/geometry/camera.h"
+
+namespace mkpose {
+namespace {
+
+// mvs.flow.roi: the flow of a region moves the pixels in it as the whole
+// image's flow does, and a pixel outside the region leaves the flow.
+TEST(FlowChain, RegionOfInterestMovesLikeTheWholeImageAndDropsPixelsOutside) {
+  constexpr int kFW = 640, kFH = 480;
+  FlowOptions options;
+  options.roi_margin_px = 16;
+  FlowChain whole(options), region(options);
+  // The region follows the texture (2.3, -1.4 px per frame), as the
+  // foreground follows a subject.
+  const PixelRect rois[3] = {{200, 150, 120, 160}, {202, 147, 123, 163}, {204, 145, 125, 165}};
+  const PixelRect& roi0 = rois[0];
+  for (int k = 0; k <= 2; ++k) {
+    const ImageU8 frame = test::TexturedFrame(kFW, kFH, kStep.x() * k, kStep.y() * k);
+    whole.Push(k, frame);
+    region.Push(k, frame, &rois[k]);
+  }
+  // Inside both frames' regions: where the texture took it, as with the whole image.
+  int inside = 0;
+  for (int v = roi0.y + 10; v < roi0.y + roi0.height - 10; v += 11)
+    for (int u = roi0.x + 10; u < roi0.x + roi0.width - 10; u += 13) {
+      Eigen::Vector2f a(u, v), b(u, v);
+      ASSERT_EQ(whole.Move(0, &a), 2);
+      ASSERT_EQ(region.Move(0, &b), 2) << u << "," << v;
+      const Eigen::Vector2f truth = Eigen::Vector2f(u, v) + 2 * kStep;
+      EXPECT_LT((b - truth).norm(), 1.0) << u << "," << v;
+      EXPECT_LT((b - a).norm(), 0.5) << u << "," << v;
+      ++inside;
+    }
+  EXPECT_GT(inside, 50);
+  // Far outside the grown union (the minimum region is 128x128 px): lost.
+  Eigen::Vector2f far(30, 30);
+  EXPECT_EQ(region.Move(0, &far), -1);
+  Eigen::Vector2f far_whole(30, 30);
+  EXPECT_EQ(whole.Move(0, &far_whole), 2);
+  // The flow image is zero outside the region, and the texture's motion inside.
+  const Image<float> f = region.FlowImage(1);
+  ASSERT_EQ(f.width, kFW);
+  EXPECT_EQ(f.data[2 * (30 * kFW + 30)], 0.f);
+  const float* centre = f.row(220) + 2 * 280;
+  EXPECT_NEAR(centre[0], kStep.x(), 0.5);
+  EXPECT_NEAR(centre[1], kStep.y(), 0.5);
+  // Nothing of interest in either frame: no pixel has a flow.
+  FlowChain empty(options);
+  const PixelRect none;
+  empty.Push(0, test::TexturedFrame(kFW, kFH, 0, 0), &none);
+  empty.Push(1, test::TexturedFrame(kFW, kFH, 1, 0), &none);
+  Eigen::Vector2f centre_px(320, 240);
+  EXPECT_EQ(empty.Move(0, &centre_px), -1);
+  // The option off: the region is ignored.
+  options.roi = false;
+  FlowChain off(options);
+  off.Push(0, test::TexturedFrame(kFW, kFH, 0, 0), &none);
+  off.Push(1, test::TexturedFrame(kFW, kFH, 1, 0), &none);
+  Eigen::Vector2f moved(320, 240);
+  EXPECT_EQ(off.Move(0, &moved), 1);
+  EXPECT_NEAR(moved.x(), 321.0f, 0.5f);
+}
+
+TEST(ProjectedBounds, BoundsTheProjectionsAndIgnoresPointsBehind) {
+  CameraModel camera;
+  camera.K << 525, 0, 319.5, 0, 525, 239.5, 0, 0, 1;
+  camera.dist << 0.1, -0.2, 0.001, 0.001, 0.05;
+  const Eigen::Isometry3d identity = Eigen::Isometry3d::Identity();
+  std::vector<Eigen::Vector3f> points;
+  for (int i = 0; i < 50; ++i)
+    points.emplace_back(-0.3f + 0.012f * i, 0.2f - 0.01f * i, 2.0f + 0.01f * i);
+  points.emplace_back(0.f, 0.f, -1.f);  // behind the camera
+  const PixelRect r = ProjectedBounds(points, camera, identity, 1);
+  ASSERT_FALSE(r.empty());
+  for (size_t i = 0; i + 1 < points.size(); ++i) {
+    const Eigen::Vector2d uv = camera.Project(points[i].cast<double>());
+    EXPECT_GE(uv.x(), r.x);
+    EXPECT_LE(uv.x(), r.x + r.width);
+    EXPECT_GE(uv.y(), r.y);
+    EXPECT_LE(uv.y(), r.y + r.height);
+  }
+  // Tight: within 2 px of the extreme projections.
+  const Eigen::Vector2d first = camera.Project(points.front().cast<double>());
+  EXPECT_NEAR(r.x, first.x(), 2.0);
+  // A point far to the side (beyond the distortion's monotonic range) extends
+  // the rectangle to that edge instead of folding back into the image.
+  points.emplace_back(10.f, 0.f, 1.f);
+  const PixelRect wide = ProjectedBounds(points, camera, identity, 1);
+  EXPECT_EQ(wide.x + wide.width, camera.width);
+  EXPECT_EQ(wide.x, r.x);
+  // Nothing in front of the camera: empty.
+  EXPECT_TRUE(ProjectedBounds({{0.f, 0.f, -2.f}}, camera, identity, 1).empty());
+  EXPECT_TRUE(ProjectedBounds({}, camera, identity, 1).empty());
+}
+
+}  // namespace
+}  // namespace mkpose

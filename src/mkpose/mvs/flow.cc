@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <exception>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -10,6 +11,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "mkpose/geometry/camera.h"
 #include "mkpose/util/check.h"
 #include "mkpose/util/error.h"
 #include "mkpose/util/options.h"
@@ -35,6 +37,10 @@ void FlowOptions::Register(OptionRegistry* r, const std::string& prefix) {
          "compute the flow on half-size images and scale it back (speed)");
   r->Add(prefix + ".max_chain_frames", &max_chain_frames,
          "frames kept per camera chain (sec. 3: chains of 2-3 flow frames)");
+  r->Add(prefix + ".roi", &roi,
+         "compute the flow only where the foreground projects (speed; false: whole images)");
+  r->Add(prefix + ".roi_margin_px", &roi_margin_px,
+         "margin around the flow's region of interest, px");
 }
 
 bool FlowOptions::Check(std::string* why) const {
@@ -49,16 +55,39 @@ bool FlowOptions::Check(std::string* why) const {
   MKPOSE_CHECK_OPTION_GE(farneback_winsize, 3);
   MKPOSE_CHECK_OPTION_GE(farneback_iterations, 1);
   MKPOSE_CHECK_OPTION_GE(max_chain_frames, 2);
+  MKPOSE_CHECK_OPTION_GE(roi_margin_px, 0);
   return true;
 }
+
+namespace {
+// The smallest flow region, in working pixels: DIS needs a few pyramid levels
+// above its finest scale (2 for ultrafast) to work at all.
+constexpr int kMinRoi = 128;
+
+// One flow image: CV_32FC2 displacements (working pixels) of the pixels of
+// `rect` (working pixels); empty rect: no pixel has a flow.
+struct RoiFlow {
+  cv::Mat flow;
+  cv::Rect rect;
+  bool whole = true;  // rect is the whole image (no region check)
+};
+
+cv::Rect Union(const cv::Rect& a, const cv::Rect& b) {
+  if (a.empty()) return b;
+  if (b.empty()) return a;
+  return a | b;
+}
+}  // namespace
 
 struct FlowChain::Impl {
   FlowOptions options;
   cv::Ptr<cv::DISOpticalFlow> dis;
   bool snapshot = false;  // made by Snapshot(): read-only
   std::deque<int64_t> ids;
-  std::deque<cv::Mat> flows;  // CV_32FC2 at working size; flows[i]: ids[i] -> ids[i+1]
+  std::deque<RoiFlow> flows;  // at working size; flows[i]: ids[i] -> ids[i+1]
   cv::Mat last;               // last grey frame at working size
+  cv::Rect last_roi;          // its region of interest, working pixels
+  bool last_whole = true;     // ... which is the whole image
   int width = 0, height = 0;  // full-resolution size
   float sx = 1, sy = 1;       // full / working size
 
@@ -80,10 +109,54 @@ struct FlowChain::Impl {
     return flow;
   }
 
-  // One bilinear step: full-resolution pixel -> displaced pixel.
-  void Step(const cv::Mat& flow, Eigen::Vector2f* uv) const {
-    const float x = std::clamp((uv->x() + 0.5f) / sx - 0.5f, 0.0f, flow.cols - 1.0f);
-    const float y = std::clamp((uv->y() + 0.5f) / sy - 0.5f, 0.0f, flow.rows - 1.0f);
+  // The flow from `a` to `b` (working size) on the union of both regions.
+  RoiFlow FlowInRegion(const cv::Mat& a, const cv::Rect& roi_a, bool whole_a, const cv::Mat& b,
+                       const cv::Rect& roi_b, bool whole_b) {
+    RoiFlow f;
+    if (whole_a || whole_b) {
+      f.rect = cv::Rect(0, 0, a.cols, a.rows);
+      f.flow = Flow(a, b);
+      return f;
+    }
+    f.whole = false;
+    cv::Rect r = Union(roi_a, roi_b);
+    if (r.empty()) return f;  // nothing of interest in either frame
+    const int margin = static_cast<int>(std::ceil(options.roi_margin_px / std::max(sx, sy)));
+    r = cv::Rect(r.x - margin, r.y - margin, r.width + 2 * margin, r.height + 2 * margin);
+    // At least kMinRoi square, moved inside the image (it keeps covering the
+    // part of the grown union that lies in the image).
+    const int w = std::min(a.cols, std::max(r.width, kMinRoi));
+    const int h = std::min(a.rows, std::max(r.height, kMinRoi));
+    const int x = std::clamp(r.x - (w - r.width) / 2, 0, a.cols - w);
+    const int y = std::clamp(r.y - (h - r.height) / 2, 0, a.rows - h);
+    r = cv::Rect(x, y, w, h);
+    const cv::Rect image(0, 0, a.cols, a.rows);
+    if (r == image) {
+      f.whole = true;
+      f.rect = r;
+      f.flow = Flow(a, b);
+      return f;
+    }
+    f.rect = r;
+    f.flow = Flow(a(r).clone(), b(r).clone());
+    return f;
+  }
+
+  // One bilinear step: full-resolution pixel -> displaced pixel; false when
+  // the pixel is outside the flow's region.
+  bool Step(const RoiFlow& rf, Eigen::Vector2f* uv) const {
+    const cv::Mat& flow = rf.flow;
+    float x = (uv->x() + 0.5f) / sx - 0.5f;
+    float y = (uv->y() + 0.5f) / sy - 0.5f;
+    if (!rf.whole) {
+      x -= static_cast<float>(rf.rect.x);
+      y -= static_cast<float>(rf.rect.y);
+      if (flow.empty() || x < -0.5f || y < -0.5f || x >= flow.cols - 0.5f ||
+          y >= flow.rows - 0.5f)
+        return false;
+    }
+    x = std::clamp(x, 0.0f, flow.cols - 1.0f);
+    y = std::clamp(y, 0.0f, flow.rows - 1.0f);
     const int x0 = std::min(static_cast<int>(x), flow.cols - 1);
     const int y0 = std::min(static_cast<int>(y), flow.rows - 1);
     const int x1 = std::min(x0 + 1, flow.cols - 1), y1 = std::min(y0 + 1, flow.rows - 1);
@@ -94,6 +167,17 @@ struct FlowChain::Impl {
                         (r1[x0] * (1 - fx) + r1[x1] * fx) * fy;
     uv->x() += f[0] * sx;
     uv->y() += f[1] * sy;
+    return true;
+  }
+
+  // A full-resolution region of interest in working pixels (whole: nullptr or off).
+  cv::Rect WorkingRoi(const PixelRect& roi) const {
+    if (roi.empty()) return {};
+    const int x0 = static_cast<int>(std::floor(roi.x / sx));
+    const int y0 = static_cast<int>(std::floor(roi.y / sy));
+    const int x1 = static_cast<int>(std::ceil((roi.x + roi.width) / sx));
+    const int y1 = static_cast<int>(std::ceil((roi.y + roi.height) / sy));
+    return cv::Rect(x0, y0, x1 - x0, y1 - y0);
   }
 
   bool Inside(const Eigen::Vector2f& uv) const {
@@ -122,7 +206,7 @@ FlowChain::~FlowChain() = default;
 FlowChain::FlowChain(FlowChain&&) noexcept = default;
 FlowChain& FlowChain::operator=(FlowChain&&) noexcept = default;
 
-void FlowChain::Push(int64_t frame_id, const ImageU8& grey) {
+void FlowChain::Push(int64_t frame_id, const ImageU8& grey, const PixelRect* roi) {
   Impl& m = *impl_;
   if (m.snapshot) throw std::logic_error("FlowChain::Push on a snapshot");
   if (grey.empty() || (grey.channels != 1 && grey.channels != 3) ||
@@ -153,9 +237,14 @@ void FlowChain::Push(int64_t frame_id, const ImageU8& grey) {
   m.height = grey.height;
   m.sx = static_cast<float>(grey.width) / g.cols;
   m.sy = static_cast<float>(grey.height) / g.rows;
-  if (!m.ids.empty()) m.flows.push_back(m.Flow(m.last, g));
+  const bool whole = roi == nullptr || !m.options.roi;
+  const cv::Rect working_roi = whole ? cv::Rect(0, 0, g.cols, g.rows) : m.WorkingRoi(*roi);
+  if (!m.ids.empty())
+    m.flows.push_back(m.FlowInRegion(m.last, m.last_roi, m.last_whole, g, working_roi, whole));
   m.ids.push_back(frame_id);
   m.last = g;
+  m.last_roi = working_roi;
+  m.last_whole = whole;
   while (static_cast<int>(m.ids.size()) > m.options.max_chain_frames) {
     m.ids.pop_front();
     m.flows.pop_front();
@@ -175,6 +264,8 @@ void FlowChain::Clear() {
   impl_->ids.clear();
   impl_->flows.clear();
   impl_->last.release();
+  impl_->last_roi = cv::Rect();
+  impl_->last_whole = true;
 }
 
 FlowChain::FlowChain(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -212,8 +303,7 @@ int FlowChain::Move(int64_t frame_id, Eigen::Vector2f* uv) const {
   const int first = m.IndexOf(frame_id);
   if (first < 0 || !m.Inside(*uv)) return -1;
   for (size_t i = first; i < m.flows.size(); ++i) {
-    m.Step(m.flows[i], uv);
-    if (!m.Inside(*uv)) return -1;
+    if (!m.Step(m.flows[i], uv) || !m.Inside(*uv)) return -1;
   }
   return static_cast<int>(m.flows.size()) - first;
 }
@@ -231,8 +321,7 @@ int FlowChain::MoveAll(int64_t frame_id, std::vector<Eigen::Vector2f>* uv,
       continue;
     }
     for (size_t i = first; i < m.flows.size(); ++i) {
-      m.Step(m.flows[i], &p);
-      if (!m.Inside(p)) {
+      if (!m.Step(m.flows[i], &p) || !m.Inside(p)) {
         (*valid)[k] = 0;
         break;
       }
@@ -245,7 +334,15 @@ Image<float> FlowChain::FlowImage(int i) const {
   const Impl& m = *impl_;
   if (i < 0 || i >= static_cast<int>(m.flows.size()))
     throw std::out_of_range("FlowChain::FlowImage: no flow " + std::to_string(i));
-  cv::Mat f = m.flows[i];
+  const RoiFlow& rf = m.flows[i];
+  cv::Mat f = rf.flow;
+  if (!rf.whole) {  // zero outside the region
+    const int cols = static_cast<int>(std::lround(m.width / m.sx));
+    const int rows = static_cast<int>(std::lround(m.height / m.sy));
+    cv::Mat full(rows, cols, CV_32FC2, cv::Scalar(0, 0));
+    if (!rf.flow.empty()) rf.flow.copyTo(full(rf.rect));
+    f = full;
+  }
   if (f.cols != m.width || f.rows != m.height) {
     cv::Mat up;
     cv::resize(f, up, cv::Size(m.width, m.height), 0, 0, cv::INTER_LINEAR);
@@ -263,8 +360,50 @@ Image<float> FlowChain::FlowImage(int i) const {
   return out;
 }
 
+PixelRect ProjectedBounds(const std::vector<Eigen::Vector3f>& points,
+                          const CameraModel& camera, const Eigen::Isometry3d& camera_from_world,
+                          int stride) {
+  // Beyond this the 5-parameter polynomial may fold back into the image.
+  constexpr double kMaxTan = 1.2;
+  const Eigen::Matrix3f R = camera_from_world.linear().cast<float>();
+  const Eigen::Vector3f t = camera_from_world.translation().cast<float>();
+  double u0 = std::numeric_limits<double>::infinity(), v0 = u0, u1 = -u0, v1 = -u0;
+  bool any = false;
+  const size_t step = static_cast<size_t>(std::max(1, stride));
+  for (size_t i = 0; i < points.size(); i += step) {
+    const Eigen::Vector3f c = R * points[i] + t;
+    if (!(c.z() > 0.05f)) continue;  // behind (or at) the camera
+    const double x = c.x() / c.z(), y = c.y() / c.z();
+    any = true;
+    if (x < -kMaxTan) u0 = -1e9;
+    if (x > kMaxTan) u1 = 1e9;
+    if (y < -kMaxTan) v0 = -1e9;
+    if (y > kMaxTan) v1 = 1e9;
+    if (std::abs(x) > kMaxTan || std::abs(y) > kMaxTan) continue;
+    const Eigen::Vector2d uv = camera.DistortNormalized({x, y});
+    u0 = std::min(u0, uv.x());
+    u1 = std::max(u1, uv.x());
+    v0 = std::min(v0, uv.y());
+    v1 = std::max(v1, uv.y());
+  }
+  if (!any || !(u1 >= u0) || !(v1 >= v0)) return {};
+  const int x0 = static_cast<int>(std::clamp(std::floor(u0), 0.0, double(camera.width)));
+  const int y0 = static_cast<int>(std::clamp(std::floor(v0), 0.0, double(camera.height)));
+  const int x1 = static_cast<int>(std::clamp(std::ceil(u1) + 1, 0.0, double(camera.width)));
+  const int y1 = static_cast<int>(std::clamp(std::ceil(v1) + 1, 0.0, double(camera.height)));
+  if (x1 <= x0 || y1 <= y0) return {};
+  return {x0, y0, x1 - x0, y1 - y0};
+}
+
 void PushAll(const std::vector<FlowChain*>& chains, int64_t frame_id,
-             const std::vector<const ImageU8*>& greys, int num_threads) {
+             const std::vector<const ImageU8*>& greys, int num_threads,
+             const std::vector<PixelRect>& rois) {
+  if (!rois.empty() && rois.size() != chains.size())
+    throw std::invalid_argument("PushAll: " + std::to_string(chains.size()) +
+                                " chains but " + std::to_string(rois.size()) + " regions");
+  auto push = [&](int k) {
+    chains[k]->Push(frame_id, *greys[k], rois.empty() ? nullptr : &rois[k]);
+  };
   if (chains.size() != greys.size())
     throw std::invalid_argument("PushAll: " + std::to_string(chains.size()) +
                                 " chains but " + std::to_string(greys.size()) +
@@ -275,7 +414,7 @@ void PushAll(const std::vector<FlowChain*>& chains, int64_t frame_id,
   const int n = static_cast<int>(chains.size());
   const int threads = std::max(1, std::min(num_threads, n));
   if (threads == 1) {
-    for (int k = 0; k < n; ++k) chains[k]->Push(frame_id, *greys[k]);
+    for (int k = 0; k < n; ++k) push(k);
     return;
   }
   std::vector<std::exception_ptr> errors(threads);
@@ -283,7 +422,7 @@ void PushAll(const std::vector<FlowChain*>& chains, int64_t frame_id,
   for (int t = 0; t < threads; ++t)
     pool.emplace_back([&, t] {
       try {
-        for (int k = t; k < n; k += threads) chains[k]->Push(frame_id, *greys[k]);
+        for (int k = t; k < n; k += threads) push(k);
       } catch (...) {
         errors[t] = std::current_exception();
       }

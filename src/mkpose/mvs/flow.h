@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -14,6 +15,14 @@
 namespace mkpose {
 
 class OptionRegistry;
+struct CameraModel;
+
+// A rectangle of an image in full-resolution pixels: columns [x, x + width),
+// rows [y, y + height). Empty when width or height is 0.
+struct PixelRect {
+  int x = 0, y = 0, width = 0, height = 0;
+  bool empty() const { return width <= 0 || height <= 0; }
+};
 
 struct FlowOptions {
   // "dis" (cv::DISOpticalFlow, fast on a CPU) or "farneback"
@@ -39,6 +48,14 @@ struct FlowOptions {
   // Frames kept per chain; older ones are dropped (streaming memory). sec. 3:
   // the chain "typically consists of 2-3 frames".
   int max_chain_frames = 8;
+  // Compute each flow only inside the region of interest the pipeline passes
+  // with every frame (where the foreground projects into the camera), grown by
+  // roi_margin_px: previous points come from the previous frame's foreground
+  // and land in the current one, so the rest of the image is never looked up.
+  // The paper computed whole images on a GPU; this is mkpose's speed decision
+  // (bench/README.md: flow of four views 10 ms -> see the e2e section).
+  bool roi = true;
+  int roi_margin_px = 24;
   void Register(OptionRegistry* registry, const std::string& prefix);
   bool Check(std::string* why) const;
 };
@@ -56,7 +73,13 @@ class FlowChain {
   // `grey`: 1 channel, or 3 (RGB, converted). All frames of a chain have one
   // size (std::invalid_argument otherwise). Frame ids increase (e.g. the frame
   // set index); a non-increasing id restarts the chain.
-  void Push(int64_t frame_id, const ImageU8& grey);
+  // `roi`: where pixels of interest lie in this frame (full-resolution
+  // pixels); the flow from the previous frame is then computed only on the
+  // union of both frames' regions grown by options.roi_margin_px (at least
+  // 128x128 working pixels), and a pixel outside it leaves the flow (Move
+  // returns -1). nullptr, or options.roi false: the whole image. An empty
+  // rectangle: nothing of interest in this frame.
+  void Push(int64_t frame_id, const ImageU8& grey, const PixelRect* roi = nullptr);
   // Forgets frames older than frame_id (keeps frame_id itself).
   void DropBefore(int64_t frame_id);
   void Clear();
@@ -93,10 +116,22 @@ class FlowChain {
   std::unique_ptr<Impl> impl_;
 };
 
+// The bounding rectangle, in camera's distorted pixels, of `points` (world
+// frame) seen by a camera at `camera_from_world`, every `stride`-th point
+// only; clipped to the image. A point in front of the camera but outside a
+// generous field of view (|x/z| or |y/z| beyond 1.2, where the distortion
+// polynomial is no longer monotonic) extends the rectangle to that image edge.
+// Points behind the camera are ignored. Empty when no point is seen.
+PixelRect ProjectedBounds(const std::vector<Eigen::Vector3f>& points,
+                          const CameraModel& camera,
+                          const Eigen::Isometry3d& camera_from_world, int stride);
+
 // Pushes one frame set into several chains, one std::thread per chain up to
 // `num_threads` (1: in the caller's thread). Each chain's result is the same
 // whatever num_threads: chains are independent.
+// `rois`: empty (whole images), or one region per chain.
 void PushAll(const std::vector<FlowChain*>& chains, int64_t frame_id,
-             const std::vector<const ImageU8*>& greys, int num_threads);
+             const std::vector<const ImageU8*>& greys, int num_threads,
+             const std::vector<PixelRect>& rois = {});
 
 }  // namespace mkpose

@@ -243,12 +243,19 @@ PreparedFramePtr FrameProcessor::Prepare(FrameSet set, int threads) {
     clock.Restart();
     std::vector<FlowChain*> chains;
     std::vector<const ImageU8*> grey_ptrs;
+    std::vector<PixelRect> rois;
+    // Where this frame set's foreground (every view's) projects into each RGB
+    // camera: the previous blob's points are moved from there (mvs.flow.roi).
+    // ~4000 points bound it well; the chain's margin covers what they miss.
+    const int stride = std::max<int>(1, static_cast<int>(p->cloud.size() / 4000));
     for (int k = 0; k < num_views; ++k) {
       if (greys[k].empty()) continue;
       chains.push_back(&m.flows[k]);
       grey_ptrs.push_back(&greys[k]);
+      rois.push_back(ProjectedBounds(p->cloud.xyz, m.calibrations[k].rgb,
+                                     m.calibrations[k].rgb_from_world, stride));
     }
-    PushAll(chains, fs.index, grey_ptrs, threads);
+    PushAll(chains, fs.index, grey_ptrs, threads, rois);
     for (auto& f : m.flows) p->flows.push_back(f.Snapshot());
     out.stage_ms[kStageFlow] = clock.ElapsedMs();
   }
