@@ -41,9 +41,13 @@ RadiusNeighbours::RadiusNeighbours(const std::vector<Eigen::Vector3f>& points,
   }
   for (size_t c = 0; c < num_cells; ++c) cell_start_[c + 1] += cell_start_[c];
   sorted_.resize(points.size());
+  sorted_points_.resize(points.size());
   std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
-  for (size_t i = 0; i < points.size(); ++i)
-    sorted_[fill[cell_of[i]]++] = static_cast<int>(i);
+  for (size_t i = 0; i < points.size(); ++i) {
+    const int k = fill[cell_of[i]]++;
+    sorted_[k] = static_cast<int>(i);
+    sorted_points_[k] = points[i];
+  }
 }
 
 int RadiusNeighbours::Cell(const Eigen::Vector3f& p, int* cx, int* cy, int* cz) const {
@@ -55,20 +59,24 @@ int RadiusNeighbours::Cell(const Eigen::Vector3f& p, int* cx, int* cy, int* cz) 
 }
 
 void RadiusNeighbours::Find(int i, std::vector<int>* out) const {
-  const Eigen::Vector3f& p = points_[i];
+  const Eigen::Vector3f p = points_[i];
   const float r2 = radius_ * radius_;
   int cx, cy, cz;
   Cell(p, &cx, &cy, &cz);
   const size_t first = out->size();
+  const int x0 = std::max(0, cx - 1), x1 = std::min(nx_ - 1, cx + 1);
+  // The x-neighbours of a cell are consecutive cells, so each (z, y) row of
+  // the 3x3x3 block is one run of sorted_ (points stored alongside, in order).
   for (int z = std::max(0, cz - 1); z <= std::min(nz_ - 1, cz + 1); ++z)
-    for (int y = std::max(0, cy - 1); y <= std::min(ny_ - 1, cy + 1); ++y)
-      for (int x = std::max(0, cx - 1); x <= std::min(nx_ - 1, cx + 1); ++x) {
-        const int c = (z * ny_ + y) * nx_ + x;
-        for (int k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
-          const int j = sorted_[k];
-          if (j != i && (points_[j] - p).squaredNorm() <= r2) out->push_back(j);
-        }
+    for (int y = std::max(0, cy - 1); y <= std::min(ny_ - 1, cy + 1); ++y) {
+      const int row = (z * ny_ + y) * nx_;
+      const int end = cell_start_[row + x1 + 1];
+      for (int k = cell_start_[row + x0]; k < end; ++k) {
+        if ((sorted_points_[k] - p).squaredNorm() > r2) continue;
+        const int j = sorted_[k];
+        if (j != i) out->push_back(j);
       }
+    }
   std::sort(out->begin() + first, out->end());
 }
 
@@ -78,6 +86,9 @@ Graph BuildNaiveGraph(const std::vector<Eigen::Vector3f>& points,
   g.num_vertices = static_cast<int>(points.size());
   g.offsets.assign(points.size() + 1, 0);
   RadiusNeighbours neighbours(points, options.search_radius_m);
+  // ~13 neighbours per point at the default radius and voxel size.
+  g.targets.reserve(points.size() * 16);
+  g.weights.reserve(points.size() * 16);
   std::vector<int> found;
   std::vector<std::pair<float, int>> by_distance;
   for (int i = 0; i < g.num_vertices; ++i) {

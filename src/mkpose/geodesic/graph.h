@@ -51,6 +51,7 @@ class RadiusNeighbours {
   int nx_ = 1, ny_ = 1, nz_ = 1;
   std::vector<int> cell_start_;  // cell -> first index in sorted_
   std::vector<int> sorted_;      // point indices grouped by cell
+  std::vector<Eigen::Vector3f> sorted_points_;  // their points, in the same order
   int Cell(const Eigen::Vector3f& p, int* cx, int* cy, int* cz) const;
 };
 

@@ -34,8 +34,14 @@ Eigen::Vector2d CameraModel::UndistortPixel(const Eigen::Vector2d& uv) const {
     const double icdist = 1.0 / (1 + r2 * (k1 + r2 * (k2 + r2 * k3)));
     const double dx = 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
     const double dy = p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
-    x = (xd - dx) * icdist;
-    y = (yd - dy) * icdist;
+    const double nx = (xd - dx) * icdist, ny = (yd - dy) * icdist;
+    // Converged (a few iterations for a Kinect's mild distortion): the rest
+    // would change the result by less than this. Every run builds four tables
+    // of 307,200 pixels, so this is start-up time of each `mkpose run`.
+    const bool done = std::abs(nx - x) <= 1e-15 && std::abs(ny - y) <= 1e-15;
+    x = nx;
+    y = ny;
+    if (done) break;
   }
   return {x, y};
 }

@@ -66,7 +66,7 @@ const char* ToString(VoteOutcome outcome) {
 
 PixelGrid::PixelGrid(const std::vector<Eigen::Vector2f>& points, int width, int height,
                      int cell_px)
-    : points_(points), cell_(std::max(1, cell_px)) {
+    : empty_(points.empty()), cell_(std::max(1, cell_px)) {
   nx_ = std::max(1, (width + cell_ - 1) / cell_ + 1);
   ny_ = std::max(1, (height + cell_ - 1) / cell_ + 1);
   cell_start_.assign(static_cast<size_t>(nx_) * ny_ + 1, 0);
@@ -82,9 +82,13 @@ PixelGrid::PixelGrid(const std::vector<Eigen::Vector2f>& points, int width, int 
   for (size_t c = 0; c + 1 < cell_start_.size(); ++c)
     cell_start_[c + 1] += cell_start_[c];
   sorted_.resize(points.size());
+  sorted_points_.resize(points.size());
   std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
-  for (size_t i = 0; i < points.size(); ++i)
-    sorted_[fill[cell_of[i]]++] = static_cast<int>(i);
+  for (size_t i = 0; i < points.size(); ++i) {
+    const int k = fill[cell_of[i]]++;
+    sorted_[k] = static_cast<int>(i);
+    sorted_points_[k] = points[i];
+  }
 }
 
 int PixelGrid::Nearest(const Eigen::Vector2f& q, float radius, float* dist_px) const {

@@ -134,15 +134,16 @@ class PixelGrid {
                 float* dist_px = nullptr) const;
 
  private:
-  std::vector<Eigen::Vector2f> points_;
+  bool empty_ = true;
   int nx_ = 0, ny_ = 0, cell_ = 1;
   std::vector<int> cell_start_, sorted_;
+  std::vector<Eigen::Vector2f> sorted_points_;  // the points of sorted_, in its order
 };
 
 template <typename Accept>
 int PixelGrid::NearestIf(const Eigen::Vector2f& q, float radius, const Accept& accept,
                          float* dist_px) const {
-  if (points_.empty() || !(radius >= 0)) return -1;
+  if (empty_ || !(radius >= 0)) return -1;
   // Points outside the grid's span are clamped into border cells; a query far
   // outside is clamped too, and the ring bound below stays a lower bound because
   // it is measured from the clamped cell only when q lies inside it.
@@ -160,19 +161,27 @@ int PixelGrid::NearestIf(const Eigen::Vector2f& q, float radius, const Accept& a
       if (bound * bound > best_d2) break;
     }
     const int x0 = cx - r, x1 = cx + r, y0 = cy - r, y1 = cy + r;
-    for (int y = std::max(0, y0); y <= std::min(ny_ - 1, y1); ++y) {
-      const bool edge_row = (y == y0 || y == y1);
-      for (int x = std::max(0, x0); x <= std::min(nx_ - 1, x1); ++x) {
-        if (!edge_row && x != x0 && x != x1) continue;  // ring r only
-        const int c = y * nx_ + x;
-        for (int k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
-          const int j = sorted_[k];
-          const float d2 = (points_[j] - q).squaredNorm();
-          if ((d2 < best_d2 || (d2 == best_d2 && (best < 0 || j < best))) && accept(j)) {
-            best_d2 = d2;
-            best = j;
-          }
+    const int xa = std::max(0, x0), xb = std::min(nx_ - 1, x1);
+    if (xa > xb) continue;
+    // Points stored in cell order: a run of cells of one row is one range.
+    auto scan = [&](int y, int first_x, int last_x) {
+      const int end = cell_start_[y * nx_ + last_x + 1];
+      for (int k = cell_start_[y * nx_ + first_x]; k < end; ++k) {
+        const float d2 = (sorted_points_[k] - q).squaredNorm();
+        if (d2 > best_d2) continue;
+        const int j = sorted_[k];
+        if ((d2 < best_d2 || best < 0 || j < best) && accept(j)) {
+          best_d2 = d2;
+          best = j;
         }
+      }
+    };
+    for (int y = std::max(0, y0); y <= std::min(ny_ - 1, y1); ++y) {
+      if (y == y0 || y == y1) {
+        scan(y, xa, xb);  // the ring's top and bottom rows
+      } else {
+        if (x0 >= 0) scan(y, x0, x0);  // its left and right columns
+        if (x1 != x0 && x1 < nx_) scan(y, x1, x1);
       }
     }
   }
