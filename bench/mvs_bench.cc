@@ -144,19 +144,20 @@ const Scene& GetScene() {
 
 FlowOptions FlowFor(int algorithm, bool half) {
   FlowOptions o;
-  static const char* kAlgorithms[] = {"dis", "dis", "dis", "farneback", "dis"};
+  static const char* kAlgorithms[] = {"dis", "dis", "dis", "farneback", "dis", "dis"};
   static const char* kPresets[] = {"ultrafast", "fast", "medium", "ultrafast",
-                                   "ultrafast"};
-  static const int kFinest[] = {-1, -1, -1, -1, 1};
+                                   "ultrafast", "ultrafast"};
+  static const int kFinest[] = {-1, -1, -1, -1, 1, -1};
   o.algorithm = kAlgorithms[algorithm];
   o.dis_preset = kPresets[algorithm];
   o.dis_finest_scale = kFinest[algorithm];
+  o.dis_prescale = algorithm != 5;  // 5: DIS's own pyramid from the full image
   o.half_resolution = half;
   return o;
 }
 const char* FlowName(int algorithm) {
   static const char* kNames[] = {"dis_ultrafast", "dis_fast", "dis_medium", "farneback",
-                                 "dis_ultrafast_finest1"};
+                                 "dis_ultrafast_finest1", "dis_ultrafast_no_prescale"};
   return kNames[algorithm];
 }
 
@@ -171,7 +172,7 @@ void BM_Flow(benchmark::State& state) {
                  (state.range(1) ? " half" : " full"));
   state.counters["pixels"] = kW * kH;
 }
-BENCHMARK(BM_Flow)->ArgsProduct({{0, 1, 2, 3, 4}, {0, 1}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Flow)->ArgsProduct({{0, 1, 2, 3, 4, 5}, {0, 1}})->Unit(benchmark::kMillisecond);
 
 // Four cameras' chains in turn (the frame set's flow part).
 void BM_Flow4(benchmark::State& state) {

@@ -33,6 +33,8 @@ void FlowOptions::Register(OptionRegistry* r, const std::string& prefix) {
          "Farneback averaging window, px");
   r->Add(prefix + ".farneback_iterations", &farneback_iterations,
          "Farneback iterations per level");
+  r->Add(prefix + ".dis_prescale", &dis_prescale,
+         "give DIS images already at its finest pyramid level (same flow, less work)");
   r->Add(prefix + ".half_resolution", &half_resolution,
          "compute the flow on half-size images and scale it back (speed)");
   r->Add(prefix + ".max_chain_frames", &max_chain_frames,
@@ -60,8 +62,8 @@ bool FlowOptions::Check(std::string* why) const {
 }
 
 namespace {
-// The smallest flow region, in working pixels: DIS needs a few pyramid levels
-// above its finest scale (2 for ultrafast) to work at all.
+// The smallest flow region, in full-resolution pixels: DIS needs a few
+// pyramid levels above its finest scale (2 for ultrafast) to work at all.
 constexpr int kMinRoi = 128;
 
 // One flow image: CV_32FC2 displacements (working pixels) of the pixels of
@@ -90,6 +92,7 @@ struct FlowChain::Impl {
   bool last_whole = true;     // ... which is the whole image
   int width = 0, height = 0;  // full-resolution size
   float sx = 1, sy = 1;       // full / working size
+  int prescale_halvings = 0;  // dis_prescale: times each image is halved first
 
   int IndexOf(int64_t id) const {
     for (size_t i = 0; i < ids.size(); ++i)
@@ -125,8 +128,10 @@ struct FlowChain::Impl {
     r = cv::Rect(r.x - margin, r.y - margin, r.width + 2 * margin, r.height + 2 * margin);
     // At least kMinRoi square, moved inside the image (it keeps covering the
     // part of the grown union that lies in the image).
-    const int w = std::min(a.cols, std::max(r.width, kMinRoi));
-    const int h = std::min(a.rows, std::max(r.height, kMinRoi));
+    const int min_w = static_cast<int>(std::ceil(kMinRoi / sx));
+    const int min_h = static_cast<int>(std::ceil(kMinRoi / sy));
+    const int w = std::min(a.cols, std::max(r.width, min_w));
+    const int h = std::min(a.rows, std::max(r.height, min_h));
     const int x = std::clamp(r.x - (w - r.width) / 2, 0, a.cols - w);
     const int y = std::clamp(r.y - (h - r.height) / 2, 0, a.rows - h);
     r = cv::Rect(x, y, w, h);
@@ -199,6 +204,10 @@ FlowChain::FlowChain(const FlowOptions& options) : impl_(std::make_unique<Impl>(
     impl_->dis->setUseSpatialPropagation(options.dis_spatial_propagation);
     if (options.dis_finest_scale >= 0)
       impl_->dis->setFinestScale(options.dis_finest_scale);
+    if (options.dis_prescale && !options.half_resolution) {
+      impl_->prescale_halvings = impl_->dis->getFinestScale();
+      impl_->dis->setFinestScale(0);
+    }
   }
 }
 
@@ -229,6 +238,11 @@ void FlowChain::Push(int64_t frame_id, const ImageU8& grey, const PixelRect* roi
   else
     g = src.clone();
   if (m.options.half_resolution) {
+    cv::Mat small;
+    cv::resize(g, small, cv::Size(g.cols / 2, g.rows / 2), 0, 0, cv::INTER_AREA);
+    g = small;
+  }
+  for (int k = 0; k < m.prescale_halvings; ++k) {
     cv::Mat small;
     cv::resize(g, small, cv::Size(g.cols / 2, g.rows / 2), 0, 0, cv::INTER_AREA);
     g = small;
@@ -280,6 +294,7 @@ FlowChain FlowChain::Snapshot() const {
   c->width = impl_->width;
   c->height = impl_->height;
   c->sx = impl_->sx;
+  c->prescale_halvings = impl_->prescale_halvings;
   c->sy = impl_->sy;
   c->snapshot = true;
   return FlowChain(std::move(c));

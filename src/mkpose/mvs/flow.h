@@ -45,6 +45,13 @@ struct FlowOptions {
   // Compute the flow on half-size images and scale it back: 3x faster, but thin
   // limbs get lost (bench/README.md: 91% of invalid contact edges kept instead of 26%).
   bool half_resolution = false;
+  // DIS only (and not with half_resolution): hand DIS the image already
+  // reduced to its finest pyramid level (halved finest_scale times with
+  // INTER_AREA, as DIS builds its pyramid) and run it at finest scale 0. The
+  // flow has the same resolution as DIS's own (it upsamples its finest level
+  // bilinearly; the chain looks the flow up bilinearly), without DIS's work
+  // and output at full resolution.
+  bool dis_prescale = true;
   // Frames kept per chain; older ones are dropped (streaming memory). sec. 3:
   // the chain "typically consists of 2-3 frames".
   int max_chain_frames = 8;
