@@ -104,17 +104,60 @@ struct Projection {
   bool in_image = false;
 };
 
+// A camera's projection in single precision (the voting's pixel gates are
+// 15 px wide; float is ~1e-4 px from the double CameraModel::Project).
+struct FloatCamera {
+  Eigen::Matrix3f R;
+  Eigen::Vector3f t;
+  float fx, fy, cx, cy, skew, k1, k2, p1, p2, k3;
+  float width, height;
+  FloatCamera(const CameraModel& c, const Eigen::Isometry3d& from_world)
+      : R(from_world.linear().cast<float>()),
+        t(from_world.translation().cast<float>()),
+        fx(static_cast<float>(c.K(0, 0))),
+        fy(static_cast<float>(c.K(1, 1))),
+        cx(static_cast<float>(c.K(0, 2))),
+        cy(static_cast<float>(c.K(1, 2))),
+        skew(static_cast<float>(c.K(0, 1))),
+        k1(static_cast<float>(c.dist[0])),
+        k2(static_cast<float>(c.dist[1])),
+        p1(static_cast<float>(c.dist[2])),
+        p2(static_cast<float>(c.dist[3])),
+        k3(static_cast<float>(c.dist[4])),
+        width(static_cast<float>(c.width)),
+        height(static_cast<float>(c.height)) {}
+  // False behind the camera.
+  bool Project(const Eigen::Vector3f& world, Eigen::Vector2f* uv, float* z) const {
+    const Eigen::Vector3f p = R * world + t;
+    if (!(p.z() > 0)) return false;
+    const float iz = 1.f / p.z();
+    const float x = p.x() * iz, y = p.y() * iz;
+    const float r2 = x * x + y * y;
+    const float radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
+    const float xd = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
+    const float yd = y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
+    *uv = Eigen::Vector2f(fx * xd + skew * yd + cx, fy * yd + cy);
+    *z = p.z();
+    return true;
+  }
+  bool InImage(const Eigen::Vector2f& uv) const {
+    return uv.x() >= -0.5f && uv.y() >= -0.5f && uv.x() < width - 0.5f &&
+           uv.y() < height - 0.5f;
+  }
+};
+
 std::vector<Projection> ProjectAll(const std::vector<Eigen::Vector3f>& points,
                                    const CameraModel& camera,
                                    const Eigen::Isometry3d& from_world) {
+  const FloatCamera cam(camera, from_world);
   std::vector<Projection> out(points.size());
   for (size_t i = 0; i < points.size(); ++i) {
-    const Eigen::Vector3d p = from_world * points[i].cast<double>();
-    if (!(p.z() > 0)) continue;
-    const Eigen::Vector2d uv = camera.Project(p);
-    out[i].uv = uv.cast<float>();
-    out[i].z = static_cast<float>(p.z());
-    out[i].in_image = camera.InImage(uv);
+    Projection& o = out[i];
+    if (!cam.Project(points[i], &o.uv, &o.z)) {
+      o = Projection();
+      continue;
+    }
+    o.in_image = cam.InImage(o.uv);
   }
   return out;
 }
@@ -132,18 +175,22 @@ std::vector<uint8_t> Visible(const std::vector<Eigen::Vector3f>& points,
   };
   if (depth != nullptr && !depth->empty()) {
     // z-test against the view's depth image, in the IR camera whose image it is.
+    const FloatCamera ir(camera.ir, camera.ir_from_world);
+    const float tolerance = static_cast<float>(o.depth_tolerance_m);
     for (size_t i = 0; i < points.size(); ++i) {
       if (!visible[i] || own(i)) continue;
-      const Eigen::Vector3d p = camera.ir_from_world * points[i].cast<double>();
-      if (!(p.z() > 0)) continue;
-      const Eigen::Vector2d uv = camera.ir.Project(p);
+      Eigen::Vector2f uv;
+      float z;
+      if (!ir.Project(points[i], &uv, &z)) continue;
+      if (!(uv.x() > -0.5f && uv.y() > -0.5f && uv.x() < depth->width - 0.5f &&
+            uv.y() < depth->height - 0.5f))
+        continue;  // no evidence
       const int u = static_cast<int>(std::lround(uv.x())),
                 v = static_cast<int>(std::lround(uv.y()));
-      if (u < 0 || v < 0 || u >= depth->width || v >= depth->height)
-        continue;  // no evidence
+      if (u < 0 || v < 0 || u >= depth->width || v >= depth->height) continue;
       const float d = depth->at(u, v);
       // Invalid depth (shadow, edge) is no evidence of an occluder.
-      if (d > 0 && d < p.z() - o.depth_tolerance_m) visible[i] = 0;
+      if (d > 0 && d < z - tolerance) visible[i] = 0;
     }
     return visible;
   }
