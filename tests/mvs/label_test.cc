@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
 
 #include "mkpose/geometry/body.h"
 #include "mkpose/util/error.h"
@@ -121,6 +122,66 @@ TEST(LabelPreviousPoints, RelativeContestGoesToTheDeeperCapsule) {
   EXPECT_EQ(LabelPreviousPoints(inner, TwoSegments(), options)[0], kLForearm);
   options.contested = "nearest";
   EXPECT_THROW(LabelPreviousPoints(points, TwoSegments(), options), OptionError);
+}
+
+// LabelOptions::previous_votes: the labels the MVS gave the previous blob when
+// it was the current one.
+TEST(LabelPreviousPoints, PreviousVotesFillPointsOutsideEveryCapsule) {
+  const std::vector<Eigen::Vector3f> points = {
+      {0.0f, 0.0f, 1.3f},    // torso: the capsule's label, whatever the vote said
+      {1.0f, 1.0f, 1.0f},    // in none, voted right upper arm
+      {1.0f, 1.2f, 1.0f}};   // in none, no vote
+  const std::vector<int> votes = {kTorso, kRUpperArm, 0};
+  LabelOptions options = Literal();
+  options.previous_votes = "fill";
+  LabelStats stats;
+  EXPECT_EQ(LabelPreviousPoints(points, TwoSegments(), options, &stats, votes),
+            (std::vector<int>{kTorso, kRUpperArm, 0}));
+  EXPECT_EQ(stats.labelled, 1);
+  EXPECT_EQ(stats.filled, 1);
+  EXPECT_EQ(stats.kept, 0);
+  EXPECT_EQ(stats.unlabelled, 1);
+  // No previous labels (the first frame set of the vote): the shape model only.
+  EXPECT_EQ(LabelPreviousPoints(points, TwoSegments(), options),
+            (std::vector<int>{kTorso, 0, 0}));
+  // "off": sec. 2.1 as written.
+  options.previous_votes = "off";
+  EXPECT_EQ(LabelPreviousPoints(points, TwoSegments(), options, &stats, votes),
+            (std::vector<int>{kTorso, 0, 0}));
+  EXPECT_EQ(stats.filled, 0);
+  EXPECT_EQ(stats.unlabelled, 2);
+}
+
+TEST(LabelPreviousPoints, PreviousVotesKeptOnlyAgainstANonAdjacentCapsule) {
+  // Four points inside the forearm capsule only (0.01 m from its axis, 0.3 m
+  // from the torso's), voted torso (not adjacent to the forearm: a contact),
+  // upper arm and hand (adjacent) and forearm.
+  const std::vector<Eigen::Vector3f> points(4, Eigen::Vector3f(0.35f, 0.0f, 1.21f));
+  const std::vector<int> votes = {kTorso, kLUpperArm, kLHand, kLForearm};
+  LabelOptions options = Literal();
+  ASSERT_EQ(options.previous_votes, "fill_and_keep");  // the default
+  LabelStats stats;
+  EXPECT_EQ(LabelPreviousPoints(points, TwoSegments(), options, &stats, votes),
+            (std::vector<int>{kTorso, kLForearm, kLForearm, kLForearm}));
+  EXPECT_EQ(stats.labelled, 4);
+  EXPECT_EQ(stats.kept, 1);
+  EXPECT_EQ(stats.filled, 0);
+  // "fill": the capsule wins wherever there is one.
+  options.previous_votes = "fill";
+  EXPECT_EQ(LabelPreviousPoints(points, TwoSegments(), options, &stats, votes),
+            std::vector<int>(4, kLForearm));
+  EXPECT_EQ(stats.kept, 0);
+}
+
+TEST(LabelPreviousPoints, PreviousVotesMustMatchThePoints) {
+  const std::vector<Eigen::Vector3f> points = {{0.0f, 0.0f, 1.3f}};
+  EXPECT_THROW(LabelPreviousPoints(points, TwoSegments(), Literal(), nullptr, {1, 2}),
+               std::invalid_argument);
+  LabelOptions bad = Literal();
+  bad.previous_votes = "always";
+  std::string why;
+  EXPECT_FALSE(bad.Check(&why));
+  EXPECT_THROW(LabelPreviousPoints(points, TwoSegments(), bad), OptionError);
 }
 
 TEST(ClosestSegment, SurfaceDistanceThenAxis) {

@@ -143,6 +143,15 @@ TEST(MultiViewVoter, LabelsWhereViewsAgree) {
   }
 }
 
+// The paper's image-only vote (sec. 2.1), without the default depth gate
+// (VoteOptions::max_depth_difference_m), which the scenes below defeat on
+// purpose: their previous points lie 0.3 m behind the current ones.
+VoteOptions ImageOnly() {
+  VoteOptions o;
+  o.max_depth_difference_m = 0;
+  return o;
+}
+
 // The scene of the tie: current point p at (0, 0, 2); previous point a (left
 // forearm) behind p on camera 0's ray, previous point b (right forearm) behind p
 // on camera 1's ray. Camera 0 votes for a's segment, camera 1 for b's.
@@ -165,7 +174,7 @@ TEST(MultiViewVoter, TieGoesToTheClosestSegmentIn3D) {
     s.capsules.push_back(MakeCapsule({-0.1, closer == kRForearm ? -near_y : -far_y, 2},
                                      {0.1, closer == kRForearm ? -near_y : -far_y, 2},
                                      0.05, kRForearm));
-    MultiViewVoter voter(VoteOptions{});
+    MultiViewVoter voter(ImageOnly());
     voter.SetPrevious(rig.cameras, 0, 1, scene.previous, scene.labels, {}, {s});
     const VoteResult r = voter.Vote({scene.p}, {});
     EXPECT_EQ(r.stats.cameras[0].votes, 1);
@@ -215,7 +224,7 @@ TEST(MultiViewVoter, VoteExcessDropsVotesForFarCapsules) {
                                      {0.1, closer == kRForearm ? -near_y : -far_y, 2},
                                      0.05, kRForearm));
     for (double excess : {0.05, 0.2}) {
-      VoteOptions options;
+      VoteOptions options = ImageOnly();
       options.max_vote_excess_m = excess;
       MultiViewVoter voter(options);
       voter.SetPrevious(rig.cameras, 0, 1, scene.previous, scene.labels, {}, {s});
@@ -243,7 +252,7 @@ TEST(MultiViewVoter, MajorityBeatsTheCloserSegment) {
   SubjectCapsules s;
   s.capsules.push_back(MakeCapsule({-0.1, 0.5, 2}, {0.1, 0.5, 2}, 0.05, kLForearm));
   s.capsules.push_back(MakeCapsule({-0.1, 0.1, 2}, {0.1, 0.1, 2}, 0.05, kRForearm));
-  MultiViewVoter voter(VoteOptions{});
+  MultiViewVoter voter(ImageOnly());
   voter.SetPrevious(rig.cameras, 0, 1, scene.previous, scene.labels, {}, {s});
   const VoteResult r = voter.Vote({scene.p}, {});
   EXPECT_EQ(r.outcome[0], VoteOutcome::kUnambiguous);
@@ -415,7 +424,7 @@ TEST(MultiViewVoter, DepthImagesDecideVisibility) {
   rig.cameras[0].depth_current = &current_depth;
   const std::vector<Eigen::Vector3f> previous = {AtPixel(150, 120, 2.3),
                                                  AtPixel(160, 120, 2.0)};
-  MultiViewVoter voter(VoteOptions{});
+  MultiViewVoter voter(ImageOnly());
   // Views unknown: every point is tested against the depth images.
   voter.SetPrevious(rig.cameras, 0, 1, previous, {kTorso, kRHand}, {}, {});
   const std::vector<Eigen::Vector3f> current = {AtPixel(151, 120, 2.0),

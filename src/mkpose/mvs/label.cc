@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "mkpose/geometry/body.h"
 #include "mkpose/util/check.h"
@@ -20,6 +21,11 @@ void LabelOptions::Register(OptionRegistry* r, const std::string& prefix) {
          "a point in several capsules: the nearest axis, or the least axis distance / "
          "radius",
          {"axis", "relative"});
+  r->Add(prefix + ".previous_votes", &previous_votes,
+         "previous points' MVS labels: off (shape model only, sec. 2.1), fill (where "
+         "no capsule contains a point), fill_and_keep (also where the capsule's segment "
+         "is not the same or adjacent)",
+         {"off", "fill", "fill_and_keep"});
 }
 
 bool LabelOptions::Check(std::string* why) const {
@@ -27,14 +33,25 @@ bool LabelOptions::Check(std::string* why) const {
   MKPOSE_CHECK_OPTION_GE(capsule_scale, 1.0);
   MKPOSE_CHECK_OPTION(contested == "axis" || contested == "relative", contested,
                       "axis or relative");
+  MKPOSE_CHECK_OPTION(previous_votes == "off" || previous_votes == "fill" ||
+                          previous_votes == "fill_and_keep",
+                      previous_votes, "off, fill or fill_and_keep");
   return true;
 }
 
 std::vector<int> LabelPreviousPoints(const std::vector<Eigen::Vector3f>& points,
                                      const std::vector<SubjectCapsules>& posture,
-                                     const LabelOptions& options, LabelStats* stats) {
+                                     const LabelOptions& options, LabelStats* stats,
+                                     const std::vector<int>& previous_votes) {
   std::string why;
   if (!options.Check(&why)) throw OptionError(why);
+  if (!previous_votes.empty() && previous_votes.size() != points.size())
+    throw std::invalid_argument("LabelPreviousPoints: " +
+                                std::to_string(previous_votes.size()) +
+                                " previous MVS labels for " +
+                                std::to_string(points.size()) + " points");
+  const bool fill = options.previous_votes != "off" && !previous_votes.empty();
+  const bool keep = fill && options.previous_votes == "fill_and_keep";
   LabelStats s;
   s.points = static_cast<int>(points.size());
   std::vector<int> labels(points.size(), 0);
@@ -61,8 +78,18 @@ std::vector<int> LabelPreviousPoints(const std::vector<Eigen::Vector3f>& points,
     labels[i] = best;
     if (inside > 0) ++s.labelled;
     if (inside > 1) ++s.contested;
+    if (fill && previous_votes[i] != 0) {
+      if (best == 0) {
+        labels[i] = previous_votes[i];
+        ++s.filled;
+      } else if (keep && EdgeInvalid(best, previous_votes[i])) {
+        // A capsule across a contact: the label carried by the flow stays.
+        labels[i] = previous_votes[i];
+        ++s.kept;
+      }
+    }
   }
-  s.unlabelled = s.points - s.labelled;
+  s.unlabelled = s.points - s.labelled - s.filled;
   if (stats != nullptr) *stats = s;
   return labels;
 }

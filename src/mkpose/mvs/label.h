@@ -39,6 +39,25 @@ struct LabelOptions {
   // grown radius, so a thin hand capsule does not take the surface of the
   // thick thigh it touches.
   std::string contested = "axis";
+  // The previous blob is the blob the MVS labelled one frame set earlier, so
+  // each of its points also has the label the vote gave it then (sec. 2.1 is
+  // silent on using it). "off": the shape model only, as sec. 2.1 has it.
+  // "fill": a point inside no capsule takes its previous MVS label instead of
+  // staying unlabelled (the fitted radii are median distances, so about half
+  // of the blob is outside every capsule and the vote then gives those regions
+  // the label of the nearest labelled part in the image, across a contact).
+  // "fill_and_keep" (default): also a point whose capsule label is neither the
+  // same nor an adjacent segment of its previous MVS label keeps the MVS label:
+  // near a contact the touching limb's capsule, a few cm off with a fitted
+  // posture, swallows the touched part's surface (and the fat pelvis capsule
+  // the palm), while the labels carried along by the flow from before the
+  // contact still separate them; between adjacent segments the capsules
+  // correct the labels, so the labelling cannot drift along a limb. Measured on
+  // synthetic hand_on_hip / arms_cross (3 s, seeds 1-3) with
+  // max_depth_difference_m 0.05: invalid edges kept 84-87% -> 48-64%
+  // (hand_on_hip), 76-83% -> 62-71% (arms_cross), valid edges kept 97.9-98.6%
+  // -> 98.5-99.5%; "fill" alone: 71% on hand_on_hip seed 1.
+  std::string previous_votes = "fill_and_keep";
   void Register(OptionRegistry* registry, const std::string& prefix);
   bool Check(std::string* why) const;
 };
@@ -47,7 +66,10 @@ struct LabelStats {
   int points = 0;
   int labelled = 0;    // inside at least one capsule
   int contested = 0;   // inside several capsules ("we choose the closest segment")
-  int unlabelled = 0;  // inside none: label 0
+  int unlabelled = 0;  // inside none and no previous MVS label: label 0
+  // Labels taken from the previous MVS labels (LabelOptions::previous_votes):
+  int filled = 0;  // inside no capsule
+  int kept = 0;    // the capsule's label was incompatible with the MVS label
 };
 
 // The distance used wherever the paper says "closest segment": first the distance
@@ -63,11 +85,15 @@ struct SegmentDistance {
 };
 
 // sec. 2.1: label of the capsule containing p, the one with the nearest axis
-// when several do (ties: the lower label); 0 when none does.
+// when several do (ties: the lower label); 0 when none does. `previous_votes`
+// (optional: empty, or one LabelOf() value per point, 0 none) are the labels
+// the MVS gave these points one frame set earlier, used as
+// LabelOptions::previous_votes says. `stats.labelled` counts the capsule labels.
 std::vector<int> LabelPreviousPoints(const std::vector<Eigen::Vector3f>& points,
                                      const std::vector<SubjectCapsules>& posture,
                                      const LabelOptions& options,
-                                     LabelStats* stats = nullptr);
+                                     LabelStats* stats = nullptr,
+                                     const std::vector<int>& previous_votes = {});
 
 // The closest segment in 3D (sec. 2.1's tie-break and no-vote fallback) among
 // the labels in `candidates` (empty: among all), as a LabelOf() value; 0 when

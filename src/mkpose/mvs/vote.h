@@ -48,9 +48,13 @@ struct VoteOptions {
   // its label to the hip points beside it in the image (sec. 2.1 is silent;
   // measured on synthetic hand_on_hip: thigh points labelled LHand at contact
   // onset). ~ a body part's travel in depth between frame sets plus Kinect
-  // noise at 3 m: 0.05 is what was measured; 0 (default): off, the paper's
-  // image-only nearest point (0.05 alone did not lower the invalid edges kept).
-  double max_depth_difference_m = 0.0;
+  // noise at 3 m: 0.05 (default); 0: off, the paper's image-only nearest point.
+  // 0.05 alone did not lower the invalid edges kept, but with the previous
+  // points' MVS labels (LabelOptions::previous_votes) it does: on synthetic
+  // hand_on_hip seed 1, 63% -> 48% kept; across hand_on_hip and arms_cross,
+  // seeds 1-3, 0.03 and 0.08 were each worse on some sequence and 0.05 the
+  // only value with lower extremity errors than the naive graph on all six.
+  double max_depth_difference_m = 0.05;
   // A camera's vote for a segment whose previous capsule is farther from the
   // point (surface distance) than the closest previous capsule by more than
   // this is dropped: labels moved in 2D spill across a contact onto the

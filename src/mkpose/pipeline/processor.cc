@@ -131,6 +131,9 @@ struct FrameProcessor::Impl {
     std::vector<Eigen::Vector3f> points;
     std::vector<int> views;
     std::vector<Capsule> capsules;
+    // What the MVS labelled these points when they were the current blob
+    // (empty: no vote then); mvs.label.previous_votes.
+    std::vector<int> mvs_labels;
   };
   std::map<int, Previous> previous;
   std::vector<ImageF> previous_depth;  // per view, for the voter's visibility test
@@ -411,7 +414,7 @@ void FrameProcessor::Impl::ProcessCloud(const Cloud& cloud, const FrameSet* set,
         clock.Restart();
         const std::vector<SubjectCapsules> posture{{0, prev.capsules}};
         const std::vector<int> prev_labels =
-            LabelPreviousPoints(prev.points, posture, o.mvs.label);
+            LabelPreviousPoints(prev.points, posture, o.mvs.label, nullptr, prev.mvs_labels);
         out->stage_ms[kStageLabel] += clock.ElapsedMs();
         clock.Restart();
         voter.SetPrevious(cameras, prev.frame, set->index, prev.points, prev_labels, prev.views,
@@ -467,6 +470,7 @@ void FrameProcessor::Impl::ProcessCloud(const Cloud& cloud, const FrameSet* set,
       prev.points = points;
       prev.views = views;
       prev.capsules = so.capsules;
+      prev.mvs_labels = mvs_labels;
     }
     if (keep) {
       so.points = points;
