@@ -47,27 +47,55 @@ SelfContactRuns RunBoth(const std::string& scenario) {
 }
 
 // What holds today, as a regression guard: the refined graph keeps the valid
-// edges the issue asks for, removes part of the invalid ones, and the
-// extremities are no worse than with the naive graph (5 mm: run-to-run
+// edges the issue asks for, removes at least a fifth of the invalid ones, and
+// the extremities are no worse than with the naive graph (5 mm: run-to-run
 // differences of the fit are ~1 mm).
 TEST_P(SelfContact, RefinedGraphKeepsValidEdgesAndCutsSomeInvalidOnes) {
   const SelfContactRuns r = RunBoth(GetParam());
   const Json& g = r.mvs_summary["graph"];
   ASSERT_TRUE(g.is_object());
   EXPECT_GE(g["valid_kept_pct"].AsNumber(), 95.0);
-  EXPECT_LT(g["invalid_kept_pct"].AsNumber(), 95.0);
+  EXPECT_LT(g["invalid_kept_pct"].AsNumber(), 80.0);
   EXPECT_LT(r.mvs_extremities, r.naive_extremities + 0.005);
 }
 
+double TruthP90(const fs::path& run, const std::string& joint) {
+  const auto rows = ReadCsv(run / "joints.csv");
+  const int j = Column(rows[0], "joint"), p90 = Column(rows[0], "truth_p90_m");
+  for (size_t r = 1; r < rows.size(); ++r)
+    if (rows[r][j] == joint) return std::stod(rows[r][p90]);
+  ADD_FAILURE() << joint << " not in " << run;
+  return 0;
+}
+
+// The hand resting on the hip: the naive graph joins it to the hip at contact
+// onset and the hand extremum is lost for the rest of the sequence (its error
+// is then the ~0.3 m between the hand and where the model put it); with the
+// MVS it is kept in most of those frame sets, so the tail of its error is at
+// least 10 cm shorter.
+TEST(Mvs, RestingHandIsKeptAtContactOnset) {
+  const fs::path seq = SyntheticSequence("hand_on_hip", 3.0);
+  const fs::path mvs = RunPipeline(seq, "hand_on_hip_mvs_p90");
+  const fs::path naive = RunPipeline(seq, "hand_on_hip_naive_p90", {"mvs.enabled=false"});
+  EXPECT_LT(TruthP90(mvs, "LHand"), TruthP90(naive, "LHand") - 0.10);
+}
+
 // Issue 6's acceptance figures, NOT MET yet, so disabled (run it with
-// --gtest_also_run_disabled_tests). Measured on seed 1 at the commit that
-// disabled it: hand_on_hip keeps 80.8% of the naive invalid edges (97.7% of the
-// valid ones), extremity median 0.0400 m with MVS vs 0.0394 m naive;
-// arms_cross keeps 71.3% (98.3% valid). Why (tests/e2e notes in the issue's
-// closing note): ~54% of the previous blob lies outside every capsule, so the
-// votes near a contact go to the touching limb's nearest labelled point, a
-// spur of thigh points labelled hand becomes the hand extremum at contact
-// onset, and the posture then drifts, which feeds back into the labels.
+// --gtest_also_run_disabled_tests). Measured on seed 1 (3 s) with the defaults
+// of mvs.label.previous_votes=fill_and_keep and mvs.max_depth_difference_m=0.05:
+// hand_on_hip keeps 47.6% of the naive invalid edges (99.5% of the valid
+// ones), extremity median 0.0381 m with MVS vs 0.0392 m naive; arms_cross
+// keeps 67.1% (99.0% valid), 0.04251 m vs 0.04253 m. Seeds 2 and 3: 64.0% /
+// 60.6% (hand_on_hip), 70.6% / 62.3% (arms_cross), valid >= 98.5%. Before
+// those two defaults: 84.1% and 76.0% on seed 1. What limits it: the labels
+// near a contact. Transport is capped by the 3 cm voxel resampling (labelling
+// each current point with the TRUE label of its nearest previous point still
+// keeps ~25-50% of the invalid edges in the frame sets after the hand_on_hip
+// contact onset), and the fitted capsules are 3-5 cm off at the hand, worse
+// than the votes there (nearest-capsule labels keep ~58-93%). With truth
+// labels in place of the votes (an oracle) the loop tracks the resting hand and
+// the extremity median is 0.0365 m, so the remaining gap is labelling precision
+// at the contact, not the refinement or the fit.
 TEST_P(SelfContact, DISABLED_IssueFiguresRefinedGraphDropsInvalidEdgesAndImprovesExtremities) {
   const SelfContactRuns r = RunBoth(GetParam());
   const Json& g = r.mvs_summary["graph"];

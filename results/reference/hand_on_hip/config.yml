@@ -1,5 +1,5 @@
 mkpose_version: 0.1.0
-sequence: /work/main/datasets/synthetic/reference/hand_on_hip
+sequence: /work/wt-mvs/datasets/synthetic/reference/hand_on_hip
 sequence_name: hand_on_hip
 kind: raw
 threads: 2
@@ -120,7 +120,7 @@ options:
   mvs.zbuffer_cell_px: 8
   mvs.zbuffer_tolerance_m: 0.06
   mvs.depth_tolerance_m: 0.06
-  mvs.max_depth_difference_m: 0
+  mvs.max_depth_difference_m: 0.05
   mvs.max_vote_excess_m: 0
   mvs.grid_cell_px: 8
   mvs.flow.algorithm: dis
@@ -135,6 +135,7 @@ options:
   mvs.label.capsule_margin_m: 0
   mvs.label.capsule_scale: 1
   mvs.label.contested: axis
+  mvs.label.previous_votes: fill_and_keep
   mvs.refine.combine: union
   mvs.refine.rule_a: true
   mvs.refine.rule_b: true
