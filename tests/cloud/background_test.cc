@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "mkpose/cloud/foreground.h"
@@ -150,6 +151,96 @@ void ExpectPrecisionRecall(const std::string& scenario, int frames) {
                 scenario.c_str(), k, scores[k].precision(), scores[k].recall(),
                 static_cast<long long>(scores[k].tp + scores[k].fn));
   }
+}
+
+// A hand that sweeps low over the table top, 2 cm above it, long after the
+// subject was found: the table top is background by then (seen out of the
+// foreground for scene_frames) and is not grown into, although the hand is
+// within the growth's depth step of it and passes in front of it.
+int64_t TableFalsePositives(int scene_frames, int64_t* hand_pixels) {
+  const auto rig = MakeTestRig(320, 240);
+  std::mt19937 rng(4);
+  BackgroundOptions o;
+  o.scene_frames = scene_frames;
+  MinimumBackground bg(o, rig[0]);
+  ImageF depth;
+  ImageU8 labels, mask;
+  int64_t fp = 0;
+  *hand_pixels = 0;
+  for (int f = 0; f < 130; ++f) {
+    testing::TestScene scene = MakeScenario("tpose", f);
+    if (f >= 50) {
+      const double x = 1.35 + 0.25 * std::sin(2 * M_PI * (f - 50) / 40.0);
+      const double z = 0.75 + 0.02 + 0.04;  // table top + 2 cm + radius
+      scene.capsules.push_back({{x, -0.15, z}, {x, 0.05, z}, 0.04, 14});
+    }
+    RenderView(scene, rig[0], {}, &rng, &depth, &labels);
+    bg.Apply(depth, &mask);
+    if (f < 50) continue;
+    for (size_t i = 0; i < mask.data.size(); ++i) {
+      if (!mask.data[i] || !(depth.data[i] > 0)) continue;
+      if (labels.data[i] != 0) {
+        ++*hand_pixels;
+        continue;
+      }
+      const Eigen::Vector3f p =
+          bg.projector().WorldPoint(static_cast<int>(i), depth.data[i]);
+      fp += p.x() > 1.05 && p.x() < 1.95 && std::abs(p.y()) < 0.45 && p.z() > 0.6;
+    }
+  }
+  return fp;
+}
+
+TEST(MinimumBackground, HandOverTableDoesNotGrowIntoIt) {
+  int64_t hand = 0;
+  const int64_t fp = TableFalsePositives(BackgroundOptions().scene_frames, &hand);
+  int64_t hand_off = 0;
+  const int64_t fp_off = TableFalsePositives(0, &hand_off);
+  std::printf(
+      "table pixels grown into: %lld (scene evidence off: %lld), subject pixels %lld\n",
+      static_cast<long long>(fp), static_cast<long long>(fp_off),
+      static_cast<long long>(hand));
+  EXPECT_GT(hand, 1000);
+  EXPECT_LT(fp, hand / 100);
+}
+
+// A still subject hidden for a while by something moving in front of it
+// (with invalid depth at the occluder's edges, as a Kinect gives) is
+// foreground again once uncovered: the still mark belongs to the background
+// surface and survives the occlusion.
+TEST(MinimumBackground, StillSubjectFoundAgainAfterAnOcclusion) {
+  const auto rig = MakeTestRig(320, 240);
+  std::mt19937 rng(5);
+  MinimumBackground bg(BackgroundOptions(), rig[0]);
+  const Eigen::Vector3d person(0.1, -0.2, 0);
+  const Eigen::Vector3d to_kinect =
+      (rig[0].rgb_from_world.inverse().translation() - person).normalized();
+  const Eigen::Vector3d across(-to_kinect.y(), to_kinect.x(), 0);
+  ImageF depth;
+  ImageU8 labels, mask;
+  Score before, after;
+  for (int f = 0; f < 130; ++f) {
+    testing::TestScene scene = MakeScenario("tpose", f);
+    if (f >= 50 && f < 80) {
+      // A pole of the scene carried across, 0.6 m in front of the subject.
+      const Eigen::Vector3d c =
+          person + 0.6 * Eigen::Vector3d(to_kinect.x(), to_kinect.y(), 0).normalized() +
+          across * (-0.7 + 1.4 * (f - 50) / 30.0);
+      scene.capsules.push_back(
+          {c + Eigen::Vector3d(0, 0, 0.5), c + Eigen::Vector3d(0, 0, 1.6), 0.07, 16 + 5});
+    }
+    RenderView(scene, rig[0], {}, &rng, &depth, &labels);
+    bg.Apply(depth, &mask);
+    // Score the still subject (subject 0) only.
+    ImageU8 subject = labels;
+    for (uint8_t& l : subject.data) l = l != 0 && l < 16;
+    if (f >= 35 && f < 50) AddScore(depth, subject, mask, &before);
+    if (f >= 95) AddScore(depth, subject, mask, &after);
+  }
+  std::printf("still subject recall before %.4f, after the occlusion %.4f\n",
+              before.recall(), after.recall());
+  EXPECT_GE(after.recall(), before.recall() - 0.01);
+  EXPECT_GE(after.recall(), 0.95);
 }
 
 TEST(MinimumBackground, PrecisionRecallTposeFromFirstFrame) {

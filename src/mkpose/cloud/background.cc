@@ -43,6 +43,9 @@ void BackgroundOptions::Register(OptionRegistry* r, const std::string& prefix) {
          "a seed has at least this many clearly-nearer 4-neighbours");
   r->Add(prefix + ".discovery_frames", &discovery_frames,
          "frame sets after the first seeds during which still parts are grown into");
+  r->Add(prefix + ".scene_frames", &scene_frames,
+         "frame sets out of the foreground at an in-cell background before it is "
+         "scene and never grown into (0: off)");
 }
 
 bool BackgroundOptions::Check(std::string* why) const {
@@ -57,6 +60,8 @@ bool BackgroundOptions::Check(std::string* why) const {
   MKPOSE_CHECK_OPTION_GE(seed_min_neighbours, 0);
   MKPOSE_CHECK_OPTION_LE(seed_min_neighbours, 4);
   MKPOSE_CHECK_OPTION_GE(discovery_frames, 0);
+  MKPOSE_CHECK_OPTION_GE(scene_frames, 0);
+  MKPOSE_CHECK_OPTION_LE(scene_frames, 255);
   return cell.Check(why);
 }
 
@@ -94,11 +99,12 @@ void MinimumBackground::UpdatePixel(int i, float d, float margin, PixelState* s)
     // a provisional background that may be the subject (see the header).
     s->bg_m = d;
     s->bg_n = 1;
+    s->scene_n = 0;
     s->structural = !cell.Contains(projector_.WorldPoint(i, d));
   } else if (std::abs(d - bg) <= margin) {
     // Supports the background: refine its mean.
     const int m = std::min<int>(s->bg_n + 1, kMaxMeanSamples);
-    s->bg_n = static_cast<uint16_t>(m);
+    s->bg_n = static_cast<uint8_t>(m);
     s->bg_m = bg + (d - bg) * inv_count_[m];
   } else if (d > bg + margin) {
     // Farther than the background: a candidate until seen `stable` times.
@@ -118,7 +124,8 @@ void MinimumBackground::UpdatePixel(int i, float d, float margin, PixelState* s)
     s->cand_m = cand;
     if (s->cand_n >= options_.stable_frames) {
       s->bg_m = cand;
-      s->bg_n = s->cand_n;
+      s->bg_n = static_cast<uint8_t>(std::min<int>(s->cand_n, kMaxMeanSamples));
+      s->scene_n = 0;  // a new background: no evidence yet of what it is
       s->cand_m = 0.f;
       s->cand_n = 0;
       s->structural = !cell.Contains(projector_.WorldPoint(i, cand));
@@ -138,6 +145,7 @@ void MinimumBackground::Pass(const ImageF& depth_m, ImageU8* mask) const {
   uint8_t* status = status_.data();
   // Pass is const for Foreground(); only Update()/Apply() (kUpdate) write the state.
   PixelState* state = const_cast<PixelState*>(state_.data());
+  const int scene_frames = options_.scene_frames > 0 ? options_.scene_frames : 256;
   if (kClassify) {
     std::fill(status_.begin(), status_.end(), 0);
     candidates_.clear();
@@ -156,8 +164,10 @@ void MinimumBackground::Pass(const ImageF& depth_m, ImageU8* mask) const {
         st = kBeyond;  // seen for the first time (e.g. out of a limb's projector shadow)
       else if (d < bg - margin)
         st = kNearer;
-      else if (!s.structural)
-        st = d > bg + margin ? kBeyond : kAtBg;
+      else if (d > bg + margin)
+        st = s.structural ? 0 : kBeyond;
+      else if (!s.structural && s.scene_n < scene_frames)
+        st = kAtBg;  // a background known to be scene is no candidate
       if (st != 0 && cell.Contains(projector_.WorldPoint(i, d))) {
         status[i] = st;
         candidates_.push_back(i);
@@ -268,7 +278,10 @@ int MinimumBackground::Extend(const ImageF& depth_m, const OccupancyGrid& foregr
   }
   GrowFromQueue(depth_m, mask);
   ++frames_;
-  for (int i : queue_) next_still_[i] = status[i] == kAtBg ? kWasFg | kStillFg : kWasFg;
+  for (int i : queue_) {
+    if (!next_still_[i]) flagged_.push_back(i);
+    next_still_[i] |= status[i] == kAtBg ? kWasFg | kStillFg : kWasFg;
+  }
   if (added != nullptr) added->insert(added->end(), queue_.begin(), queue_.end());
   return static_cast<int>(queue_.size());
 }
@@ -292,16 +305,52 @@ void MinimumBackground::Apply(const ImageF& depth_m, ImageU8* mask) {
   CheckSize(depth_m);
   if (pending_) {
     still_.swap(next_still_);
+    flagged_.swap(last_flagged_);
     pending_ = false;
+  }
+  // Scene evidence of the last frame set, whose mask is final now (Extend()
+  // included): its pixels at an in-cell background left out of the
+  // foreground, counted from the view's first seeds on.
+  if (options_.scene_frames > 0 && discovery_end_ >= 0) {
+    for (int32_t i : at_bg_) {
+      PixelState& s = state_[i];
+      s.scene_n =
+          (still_[i] & kWasFg) ? 0 : static_cast<uint8_t>(std::min(s.scene_n + 1, 255));
+    }
   }
   Pass<true, true>(depth_m, mask);
   if (discovery_end_ < 0 && nearer_seeds_ > 0)
     discovery_end_ = frames_ + options_.discovery_frames;
-  // The still foreground of this frame set, for the next (Extend() adds to it).
-  for (size_t i = 0; i < next_still_.size(); ++i)
-    next_still_[i] = mask->data[i] == 0    ? 0
-                     : status_[i] == kAtBg ? kWasFg | kStillFg
-                                           : kWasFg;
+  // The still foreground of this frame set, for the next (Extend() adds to
+  // it). A still part hidden by a nearer surface, or not measured, keeps its
+  // mark: it seeds itself again when it reappears (without that, a forearm
+  // passing in front of the far worker's still hip erased the hip for good).
+  // Only candidates can be foreground, and only flagged pixels carry a mark:
+  // two sparse passes.
+  std::fill(next_still_.begin(), next_still_.end(), 0);
+  flagged_.clear();
+  at_bg_.clear();
+  const float* depth = depth_m.data.data();
+  for (int32_t i : last_flagged_) {
+    if (depth[i] > 0.f) continue;
+    next_still_[i] = still_[i];  // invalid: no evidence either way
+    flagged_.push_back(i);
+  }
+  const uint8_t* out = mask->data.data();
+  for (int32_t i : candidates_) {
+    const uint8_t st = status_[i];
+    uint8_t f;
+    if (st == kAtBg) {
+      at_bg_.push_back(i);
+      f = out[i] ? kWasFg | kStillFg : 0;
+    } else if (st == kNearer) {
+      f = (out[i] ? kWasFg : 0) | (still_[i] & kStillFg);
+    } else {
+      f = out[i] ? kWasFg : 0;
+    }
+    next_still_[i] = f;
+    if (f) flagged_.push_back(i);
+  }
   pending_ = true;
   ++frames_;
 }

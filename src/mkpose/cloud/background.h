@@ -35,13 +35,33 @@
 //   foreground the frame set before, or near the last frame set's moving
 //   points (SetPreviousForeground): a still part stays found and seeds
 //   itself, while a hand that comes near the table does not grow into it.
+//   A still part stays found through an occlusion too: the "still
+//   foreground" mark belongs to the background surface, so it is kept while a
+//   nearer surface (a moving arm) hides the pixel or its depth is invalid (a
+//   projector shadow), and the pixel seeds itself again when it reappears.
+// - Scene evidence (ours; [12] and the paper are silent): a pixel at an
+//   in-cell background that stays out of the foreground for `scene_frames`
+//   frame sets from the view's first seeds on has a background of the scene
+//   (a table top: the still subject is joined to its seeds, and so found, in
+//   the first frame sets). Its background is then treated as structural:
+//   never a candidate again while the depth stays within the margin of it (a
+//   hand passing over the table is still foreground: it is nearer), until a
+//   farther stable depth replaces that background. Without it, a hand or
+//   forearm within the growth's depth step of the table top grew the table
+//   into the foreground, and the grown patch then seeded itself for ever.
+// - A pixel with no background yet (valid for the first time, e.g. out of a
+//   limb's projector shadow) is a candidate beyond the background, never a
+//   seed: it joins only a component grown from a seed (ours; [12] is silent).
 // - Seeds from the other views (Extend, MultiViewForeground): a still limb
 //   that one view sees cut off from the moving body is found where another
 //   view sees it attached.
 // What it cannot do: a subject that never moves at all has no seed and stays
 // background; a subject touching a static object (a hand resting on the
-// table) may grow into it; an object brought into the scene stays foreground
-// for ever (the model never moves nearer).
+// table) before that object's background is known to be scene may grow into
+// it; a still part of the subject left out of the foreground for
+// `scene_frames` is taken for scene and stays out while it stays where it is;
+// an object brought into the scene stays foreground for ever (the model never
+// moves nearer).
 #pragma once
 
 #include <cstdint>
@@ -90,6 +110,12 @@ struct BackgroundOptions {
   // foreground the frame set before: a hand that comes near the table does
   // not make the table foreground.
   int discovery_frames = 30;
+  // Frame sets, counted from the view's first seeds, that a pixel at an
+  // in-cell background must be seen out of the foreground before that
+  // background is known to be scene (a table top) and is never grown into
+  // again (0.5 s at 30 Hz: the still subject is joined to its seeds sooner;
+  // 0 disables). Up to 255.
+  int scene_frames = 15;
   void Register(OptionRegistry* r, const std::string& prefix);
   bool Check(std::string* why) const;
 };
@@ -135,7 +161,8 @@ class MinimumBackground {
   ImageF BackgroundDepth() const;
   // Per pixel status of the last Foreground()/Apply() (for inspection): 1
   // clearly nearer than the background, 2 beyond an in-cell background (or
-  // none seen yet), 3 at an in-cell background, 0 none of those or outside the cell.
+  // none seen yet), 3 at an in-cell background not known to be scene, 0 none
+  // of those (at a structural or scene background) or outside the cell.
   const std::vector<uint8_t>& last_status() const { return status_; }
   const BackgroundOptions& options() const { return options_; }
   const ViewProjector& projector() const { return projector_; }
@@ -156,9 +183,12 @@ class MinimumBackground {
   struct PixelState {
     float bg_m = 0;          // background depth, 0 = none yet
     float cand_m = 0;        // farther candidate depth, 0 = none
-    uint16_t bg_n = 0;       // samples averaged into bg_m (capped)
+    uint8_t bg_n = 0;        // samples averaged into bg_m (capped at 64)
     uint8_t cand_n = 0;      // times the candidate was seen
     uint8_t structural = 0;  // 1: the background point lies outside the cell
+    // Frame sets seen at this (in-cell) background and out of the foreground
+    // since the first seeds; >= scene_frames: the background is scene.
+    uint8_t scene_n = 0;
   };
   std::vector<PixelState> state_;
   void UpdatePixel(int i, float d, float margin, PixelState* s) const;
@@ -171,10 +201,15 @@ class MinimumBackground {
   mutable std::vector<int32_t> queue_;
   mutable int nearer_seeds_ = 0;  // clearly-nearer seeds of the last pass
   // Per pixel flags of the last frame set (still_): foreground, and
-  // foreground while at an in-cell background; those of the frame set being
-  // made (next_still_, to which Extend() adds; it becomes still_ at the next
-  // Apply()). A still part seeds itself; any former foreground may be grown into.
+  // foreground while at an in-cell background (kept while the pixel is hidden
+  // by a nearer surface or invalid); those of the frame set
+  // being made (next_still_, to which Extend() adds; it becomes still_ at the
+  // next Apply()). A still part seeds itself; any former foreground may be
+  // grown into.
   std::vector<uint8_t> still_, next_still_;
+  // The pixels with a non-zero mark in next_still_ and in still_; the pixels
+  // at an in-cell background in the last frame set (scene evidence).
+  std::vector<int32_t> flagged_, last_flagged_, at_bg_;
   bool pending_ = false;
   const OccupancyGrid* previous_ = nullptr;
   int discovery_end_ = -1;  // frame at which the discovery window closes; -1 not opened
