@@ -7,11 +7,14 @@
 
 #ifdef MKPOSE_HAVE_SYNTH
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 
 #include "mkpose/cloud/blobs.h"
@@ -22,6 +25,7 @@
 #include "mkpose/io/kinect.h"
 #include "mkpose/io/recording.h"
 #include "mkpose/io/sequence.h"
+#include "mkpose/synth/scene.h"
 #include "mkpose/synth/synth.h"
 
 namespace mkpose {
@@ -101,8 +105,22 @@ class FrontEndRun {
         }
       }
     }
+    // One pixel's history, MKPOSE_CLOUD_TRACE=view,u,v.
+    if (const char* tr = std::getenv("MKPOSE_CLOUD_TRACE")) {
+      int tk, tu, tv;
+      if (std::sscanf(tr, "%d,%d,%d", &tk, &tu, &tv) == 3 && tk >= 0 &&
+          tk < static_cast<int>(depth.size())) {
+        const int i = tv * depth[tk]->width + tu;
+        const ImageF bgd = fg_.model(tk).BackgroundDepth();
+        std::printf("trace set %d v%d (%d,%d): d %.3f bg %.3f st %d fg %d label %d\n",
+                    set, tk, tu, tv, depth[tk]->data[i], bgd.data[i],
+                    fg_.model(tk).last_status()[i], fg_.masks()[tk].data[i] != 0,
+                    labels[tk]->data[i]);
+      }
+    }
     if (!init) return;
     ++out_.evaluated;
+    if (std::getenv("MKPOSE_CLOUD_DIAG")) Diagnose(set, depth, labels);
     for (size_t k = 0; k < depth.size(); ++k) {
       const ImageU8& mask = fg_.masks()[k];
       ViewScore& s = out_.views[k];
@@ -184,6 +202,71 @@ class FrontEndRun {
   }
   const Outcome& outcome() const { return out_; }
 
+  // Where the false positives and negatives are, for a person to read
+  // (MKPOSE_CLOUD_DIAG=1): per 0.5 s and view, false positives by place
+  // (table top, rest of the table, floor, other scene) x the model's status
+  // of the pixel (0 none, N nearer, B beyond, A at an in-cell background);
+  // false negatives by status x whether the depth is within the margin of
+  // the background (learnt as background). MKPOSE_CLOUD_DIAG_PTS=file.csv
+  // also writes every such pixel: set,view,u,v,fg,status,depth,bg,x,y,z.
+  void Diagnose(int set, const std::vector<const ImageF*>& depth,
+                const std::vector<const ImageU8*>& labels) {
+    if (pts_ == nullptr && std::getenv("MKPOSE_CLOUD_DIAG_PTS"))
+      pts_ = std::fopen(std::getenv("MKPOSE_CLOUD_DIAG_PTS"), "w");
+    const SceneLayout layout;
+    const Eigen::Vector3f tl = layout.table_min.cast<float>(),
+                          th = layout.table_max.cast<float>();
+    for (size_t k = 0; k < depth.size(); ++k) {
+      const ImageU8& mask = fg_.masks()[k];
+      const MinimumBackground& m = fg_.model(k);
+      const ImageF bgd = m.BackgroundDepth();
+      const std::vector<uint8_t>& st = m.last_status();
+      const BackgroundOptions& bo = m.options();
+      std::array<int64_t, 24>& c = diag_[{set / 15, static_cast<int>(k)}];
+      for (size_t i = 0; i < mask.data.size(); ++i) {
+        const float d = depth[k]->data[i];
+        if (!(d > 0)) continue;
+        const bool t = labels[k]->data[i] != 0, f = mask.data[i] != 0;
+        if (t == f) continue;
+        const Eigen::Vector3f p = m.projector().WorldPoint(static_cast<int>(i), d);
+        const double bg = bgd.data[i];
+        if (pts_ != nullptr)
+          std::fprintf(pts_, "%d,%zu,%d,%d,%d,%d,%.4f,%.4f,%.4f,%.4f,%.4f\n", set, k,
+                       static_cast<int>(i) % mask.width, static_cast<int>(i) / mask.width,
+                       f ? 1 : 0, st[i], d, bg, p.x(), p.y(), p.z());
+        if (f) {
+          const bool table = p.x() > tl.x() - 0.05f && p.x() < th.x() + 0.05f &&
+                             p.y() > tl.y() - 0.05f && p.y() < th.y() + 0.05f;
+          const int place = table && p.z() > th.z() - 0.1f && p.z() < th.z() + 0.07f ? 0
+                            : table                                                  ? 1
+                            : p.z() < 0.08f                                          ? 2
+                                                                                     : 3;
+          ++c[place * 4 + st[i]];
+        } else {
+          const double margin =
+              std::max(bo.min_margin_m, bo.margin_sigmas * bo.noise_coeff * bg * bg);
+          ++c[16 + st[i] + 4 * (bg > 0 && std::abs(d - bg) <= margin)];
+        }
+      }
+    }
+  }
+  ~FrontEndRun() {
+    if (pts_ != nullptr) std::fclose(pts_);
+    if (diag_.empty()) return;
+    std::printf(
+        "false positives: |table top|rest of table|floor|other| x status 0,N,B,A; "
+        "false negatives: |off the background|at it| x status 0,N,B,A\n");
+    for (const auto& [key, c] : diag_) {
+      std::printf("t %.1f s view %d FP", key.first * 0.5, key.second);
+      for (int j = 0; j < 16; ++j)
+        std::printf("%s%lld", j % 4 ? "," : " |", static_cast<long long>(c[j]));
+      std::printf("  FN");
+      for (int j = 16; j < 24; ++j)
+        std::printf("%s%lld", j % 4 ? "," : " |", static_cast<long long>(c[j]));
+      std::printf("\n");
+    }
+  }
+
  private:
   MultiViewForeground fg_;
   VoxelGrid voxels_;
@@ -194,6 +277,8 @@ class FrontEndRun {
   std::vector<int> source_;
   Clusters clusters_;
   Outcome out_;
+  std::map<std::pair<int, int>, std::array<int64_t, 24>> diag_;  // (0.5 s, view)
+  FILE* pts_ = nullptr;
 };
 
 SynthOptions Options(const std::string& scenario, double seconds) {
@@ -318,13 +403,12 @@ TEST(SynthFrontEnd, HandOnHip) {
   ExpectAcceptance("hand_on_hip", RunGenerated("hand_on_hip", 3.0), 1);
 }
 
-// Known short of the target (measured 2026-12-12, seed 7): precision 97.9% in
-// view 3 (98.3-99.3% in the others), recall 96.5-97.6%; a hand passes close
-// to the table while turning and a patch of the table top is grown into.
-// Human blob in every frame set, surface RMS 1.1 cm, table never human.
-TEST(SynthFrontEnd, DISABLED_Turn) {
-  ExpectAcceptance("turn", RunGenerated("turn", 3.2), 1);
-}
+// A hand passes close to the table while turning; the table top is known to
+// be scene by then and is not grown into (BackgroundOptions::scene_frames).
+// Measured 2026-12-12, seed 7: precision 100.0% in every view (97.9-99.3%
+// before the scene evidence), recall 96.7-97.6%; human blob in every frame
+// set, surface RMS 1.1 cm, table never human.
+TEST(SynthFrontEnd, Turn) { ExpectAcceptance("turn", RunGenerated("turn", 3.2), 1); }
 
 // The generator's handshake: two human tracks before it, one blob carrying
 // both ids during it, two blobs with the same ids after the workers let go
@@ -334,11 +418,13 @@ Outcome TwoWorkers() {
   return *o;
 }
 
-// Known short of the target (measured 2026-12-12, seed 7): precision 94.3-99.3%
-// and recall 92.9-97.2% per view: a forearm resting near the table top grows a
-// patch of it over the handshake, and parts of the far worker are missed where
-// the near one hid them at initialisation.
-TEST(SynthFrontEnd, DISABLED_TwoWorkersPrecisionRecall) {
+// A forearm comes down near the table top (not grown into: it is known to be
+// scene by then), and the near worker's arm passes in front of the far
+// worker's still hips during the handshake (found again after it: the still
+// mark survives the occlusion and the invalid depth at its edges). Measured
+// 2026-12-12, seed 7: precision 99.6-100.0% and recall 96.1-97.9% per view
+// (before: precision 92.6-99.5%, recall 93.8-97.1%).
+TEST(SynthFrontEnd, TwoWorkersPrecisionRecall) {
   const Outcome o = TwoWorkers();
   Print("two_workers", o);
   for (size_t k = 0; k < o.views.size(); ++k) {
