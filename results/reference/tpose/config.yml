@@ -1,5 +1,5 @@
 mkpose_version: 0.1.0
-sequence: /work/wt-mvs/datasets/synthetic/reference/tpose
+sequence: /work/main/datasets/synthetic/reference/tpose
 sequence_name: tpose
 kind: raw
 threads: 2
@@ -21,6 +21,7 @@ options:
   cloud.foreground.background.grow_min_jump_m: 0.06
   cloud.foreground.background.seed_min_neighbours: 2
   cloud.foreground.background.discovery_frames: 30
+  cloud.foreground.background.scene_frames: 15
   cloud.foreground.cross_view: true
   cloud.foreground.cross_view_cell_m: 0.03
   cloud.foreground.previous_cell_m: 0.045
@@ -130,8 +131,11 @@ options:
   mvs.flow.farneback_levels: 3
   mvs.flow.farneback_winsize: 15
   mvs.flow.farneback_iterations: 3
+  mvs.flow.dis_prescale: true
   mvs.flow.half_resolution: false
   mvs.flow.max_chain_frames: 8
+  mvs.flow.roi: true
+  mvs.flow.roi_margin_px: 24
   mvs.label.capsule_margin_m: 0
   mvs.label.capsule_scale: 1
   mvs.label.contested: axis
