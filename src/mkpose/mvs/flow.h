@@ -60,7 +60,7 @@ struct FlowOptions {
   // roi_margin_px: previous points come from the previous frame's foreground
   // and land in the current one, so the rest of the image is never looked up.
   // The paper computed whole images on a GPU; this is mkpose's speed decision
-  // (bench/README.md: flow of four views 10 ms -> see the e2e section).
+  // (bench/README.md, e2e: with dis_prescale the flow stage went 10 -> 2.8 ms).
   bool roi = true;
   int roi_margin_px = 24;
   void Register(OptionRegistry* registry, const std::string& prefix);
