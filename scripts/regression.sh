@@ -26,12 +26,11 @@ work="$MKPOSE_REFERENCE_WORK/regression"
 seq="$work/$scenario"
 run="$work/$scenario-run"
 mkdir -p "$work"
-# The sequence is regenerated only when missing: the generator is deterministic.
-if [ ! -f "$seq/sequence.yml" ]; then
-  rm -rf "$seq"
-  "$mkpose" synth --scenario "$scenario" --seconds "$MKPOSE_REFERENCE_SECONDS" \
-    --seed "$MKPOSE_REFERENCE_SEED" --out "$seq" >/dev/null
-fi
+# The sequence is made anew each time (~3 s): a sequence left from an older
+# generator would be compared with a reference made by the current one.
+rm -rf "$seq"
+"$mkpose" synth --scenario "$scenario" --seconds "$MKPOSE_REFERENCE_SECONDS" \
+  --seed "$MKPOSE_REFERENCE_SEED" --out "$seq" >/dev/null
 rm -rf "$run"
 # shellcheck disable=SC2086
 "$mkpose" run "$seq" --out "$run" --quiet $MKPOSE_REFERENCE_RUN_ARGS >/dev/null

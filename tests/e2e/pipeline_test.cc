@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <set>
 
 #include "mkpose/eval/json.h"
@@ -138,6 +139,33 @@ TEST_P(LeftRight, HandsAndFeetKeepTheirSides) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenarios, LeftRight, ::testing::Values("wave", "turn"));
+
+}  // namespace
+}  // namespace mkpose::testing
+
+namespace mkpose::testing {
+namespace {
+
+// The sequence cache of these tests is keyed by name; a sequence made by
+// another version of the generator is made again (its fingerprint differs),
+// one made by this version is reused. (Its own name: no other test uses it.)
+TEST(TestSequences, CacheMadeByAnotherGeneratorIsMadeAgain) {
+  namespace fs = std::filesystem;
+  const fs::path dir = SyntheticSequence("tpose", 1.01);
+  const fs::path stamp = dir.parent_path() / (dir.filename().string() + ".generator");
+  ASSERT_TRUE(fs::exists(stamp));
+  const std::string fingerprint = ReadFile(stamp);
+  // Reused while the fingerprint matches: a file planted in it stays.
+  std::ofstream(dir / "planted") << "x";
+  EXPECT_EQ(SyntheticSequence("tpose", 1.01), dir);
+  EXPECT_TRUE(fs::exists(dir / "planted"));
+  // Another generator's stamp: made again from scratch.
+  std::ofstream(stamp, std::ios::trunc) << "another generator";
+  EXPECT_EQ(SyntheticSequence("tpose", 1.01), dir);
+  EXPECT_FALSE(fs::exists(dir / "planted"));
+  EXPECT_TRUE(fs::exists(dir / "sequence.yml"));
+  EXPECT_EQ(ReadFile(stamp), fingerprint);
+}
 
 }  // namespace
 }  // namespace mkpose::testing

@@ -33,6 +33,25 @@ class FileLock {
  private:
   int fd_;
 };
+
+// FNV-1a of the generator's library: a cached sequence made by another
+// version of the generator is made again (the cache is keyed by name only).
+std::string GeneratorFingerprint() {
+  static const std::string fingerprint = [] {
+    std::ifstream in(MKPOSE_SYNTH_LIBRARY, std::ios::binary);
+    uint64_t h = 1469598103934665603ull;
+    char buf[1 << 16];
+    while (in.read(buf, sizeof(buf)) || in.gcount() > 0) {
+      for (std::streamsize i = 0; i < in.gcount(); ++i) {
+        h ^= static_cast<unsigned char>(buf[i]);
+        h *= 1099511628211ull;
+      }
+      if (!in) break;
+    }
+    return std::to_string(h);
+  }();
+  return fingerprint;
+}
 }  // namespace
 
 fs::path SyntheticSequence(const std::string& scenario, double seconds, int seed,
@@ -44,7 +63,11 @@ fs::path SyntheticSequence(const std::string& scenario, double seconds, int seed
                 foreground_only ? "-fg" : "");
   const fs::path dir = root / name;
   FileLock lock(root / (std::string(name) + ".lock"));
-  if (fs::exists(dir / "sequence.yml")) return dir;
+  const fs::path stamp = root / (std::string(name) + ".generator");
+  const std::string fingerprint = GeneratorFingerprint();
+  if (fs::exists(dir / "sequence.yml") && ReadFile(stamp) == fingerprint) return dir;
+  fs::remove_all(dir);
+  fs::remove(stamp);
   SetQuiet(true);
   SynthOptions o;
   o.scenario = scenario;
@@ -52,6 +75,7 @@ fs::path SyntheticSequence(const std::string& scenario, double seconds, int seed
   o.seed = seed;
   o.foreground_only = foreground_only;
   WriteSequence(o, dir);
+  std::ofstream(stamp, std::ios::binary) << fingerprint;
   return dir;
 }
 
