@@ -81,12 +81,15 @@ TEST(Mvs, RestingHandIsKeptAtContactOnset) {
 }
 
 // Issue 6's acceptance figures, NOT MET yet, so disabled (run it with
-// --gtest_also_run_disabled_tests). Measured on seed 1 (3 s) with the defaults
-// of mvs.label.previous_votes=fill_and_keep and mvs.max_depth_difference_m=0.05:
-// hand_on_hip keeps 47.6% of the naive invalid edges (99.5% of the valid
-// ones), extremity median 0.0381 m with MVS vs 0.0392 m naive; arms_cross
-// keeps 67.1% (99.0% valid), 0.04251 m vs 0.04253 m. Seeds 2 and 3: 64.0% /
-// 60.6% (hand_on_hip), 70.6% / 62.3% (arms_cross), valid >= 98.5%. Before
+// --gtest_also_run_disabled_tests). Measured on main after issue 4's front-end
+// change and the flow speed-ups (3 s, seeds 1 / 2 / 3, defaults
+// mvs.label.previous_votes=fill_and_keep, mvs.max_depth_difference_m=0.05):
+// hand_on_hip keeps 63.0 / 62.1 / 58.6% of the naive invalid edges (>= 99.2%
+// of the valid ones), extremity median below the naive graph's on every seed
+// (seed 1: 0.0385 vs 0.0394 m); arms_cross 75.9 / 70.6 / 59.8% (>= 98.3%
+// valid), extremities below naive too. The figure is chaotic: on the branch
+// that added the two defaults, before the front-end change, hand_on_hip seed 1
+// kept 47.6%. Before
 // those two defaults: 84.1% and 76.0% on seed 1. What limits it: the labels
 // near a contact. Transport is capped by the 3 cm voxel resampling (labelling
 // each current point with the TRUE label of its nearest previous point still
