@@ -259,6 +259,37 @@ TEST(MultiViewVoter, MajorityBeatsTheCloserSegment) {
   EXPECT_EQ(r.labels[0], kLForearm);
 }
 
+// mvs.contested_unlabelled: votes for segments neither the same nor adjacent
+// (two forearms: a contact) leave the point unlabelled instead of letting the
+// majority win; votes for adjacent segments are still a majority vote.
+TEST(MultiViewVoter, ContestedVotesCanLeaveThePointUnlabelled) {
+  const TieScene scene;
+  Rig rig(3, 1);
+  rig.cameras[2].rgb_from_world = CameraFromWorld(0);
+  SubjectCapsules s;
+  s.capsules.push_back(MakeCapsule({-0.1, 0.5, 2}, {0.1, 0.5, 2}, 0.05, kLForearm));
+  s.capsules.push_back(MakeCapsule({-0.1, 0.1, 2}, {0.1, 0.1, 2}, 0.05, kRForearm));
+  for (bool on : {false, true}) {
+    VoteOptions options = ImageOnly();
+    options.contested_unlabelled = on;
+    MultiViewVoter voter(options);
+    voter.SetPrevious(rig.cameras, 0, 1, scene.previous, scene.labels, {}, {s});
+    const VoteResult r = voter.Vote({scene.p}, {});
+    EXPECT_EQ(r.outcome[0], on ? VoteOutcome::kUnlabelled : VoteOutcome::kUnambiguous);
+    EXPECT_EQ(r.labels[0], on ? 0 : kLForearm);
+    EXPECT_EQ(r.stats.unlabelled, on ? 1 : 0);
+  }
+  // The same votes for a forearm and its upper arm (adjacent): two to one.
+  const std::vector<int> adjacent = {kLForearm, kLUpperArm};
+  VoteOptions options = ImageOnly();
+  options.contested_unlabelled = true;
+  MultiViewVoter voter(options);
+  voter.SetPrevious(rig.cameras, 0, 1, scene.previous, adjacent, {}, {s});
+  const VoteResult r = voter.Vote({scene.p}, {});
+  EXPECT_EQ(r.outcome[0], VoteOutcome::kUnambiguous);
+  EXPECT_EQ(r.labels[0], kLForearm);
+}
+
 TEST(MultiViewVoter, NoVoteFallsBackToTheClosestSegmentWithinTheMaximumDistance) {
   const TieScene scene;
   Rig rig(2, 1);

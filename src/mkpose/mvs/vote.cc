@@ -33,6 +33,9 @@ void VoteOptions::Register(OptionRegistry* r, const std::string& prefix) {
   r->Add(prefix + ".max_vote_excess_m", &max_vote_excess_m,
          "a vote for a segment whose previous capsule is this much farther than the "
          "closest one is dropped, m (0: off)");
+  r->Add(prefix + ".contested_unlabelled", &contested_unlabelled,
+         "cameras voting for non-adjacent segments leave the point unlabelled "
+         "(not in the paper: there the majority wins)");
   r->Add(prefix + ".grid_cell_px", &grid_cell_px,
          "cell of the moved-point search grid, px");
 }
@@ -384,6 +387,16 @@ VoteResult MultiViewVoter::Vote(const std::vector<Eigen::Vector3f>& points,
         ++s.unlabelled;
       }
       continue;
+    }
+    if (options_.contested_unlabelled) {
+      bool contested = false;
+      for (size_t a = 0; a < tally.size() && !contested; ++a)
+        for (size_t b = a + 1; b < tally.size(); ++b)
+          if (EdgeInvalid(tally[a].first, tally[b].first)) contested = true;
+      if (contested) {
+        ++s.unlabelled;
+        continue;
+      }
     }
     int most = 0;
     for (const auto& t : tally) most = std::max(most, t.second);

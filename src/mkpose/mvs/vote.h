@@ -66,6 +66,14 @@ struct VoteOptions {
   double max_vote_excess_m = 0.0;
   // Cell size of the per-camera grid of moved points (speed only).
   int grid_cell_px = 8;
+  // Not in the paper (sec. 2.1: the segment with most votes wins): when the
+  // cameras vote for segments that are neither the same nor adjacent (the two
+  // sides of a self-contact), leave the point unlabelled, so that rules b and
+  // c attach it to its nearest labelled neighbours only. Off by default. On
+  // synthetic hand_on_hip and arms_cross (3 s, seeds 1-3) it took the mean of
+  // the invalid edges kept from 65.0% to 55.5%, valid kept >= 98.2%,
+  // extremities still below the naive graph's (tests/e2e notes in issue 6).
+  bool contested_unlabelled = false;
   void Register(OptionRegistry* registry, const std::string& prefix);
   bool Check(std::string* why) const;
 };
