@@ -1,5 +1,9 @@
 # bench/<module>_bench.cc -> mkpose_<module>_bench, linked against mkpose_<module>.
 file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cc)
+# Test helpers a benchmark shares with its module's tests (the same scenes and
+# textures), compiled in rather than copied; none of them needs GoogleTest.
+set(bench_helpers_cloud ${PROJECT_SOURCE_DIR}/tests/cloud/scene_testlib.cc)
+set(bench_helpers_mvs ${PROJECT_SOURCE_DIR}/tests/mvs/texture_testlib.cc)
 foreach(source IN LISTS sources)
   get_filename_component(stem ${source} NAME_WE)
   string(REGEX REPLACE "_bench$" "" module ${stem})
@@ -13,7 +17,8 @@ foreach(source IN LISTS sources)
   else()
     continue()
   endif()
-  add_executable(mkpose_${module}_bench ${source})
+  add_executable(mkpose_${module}_bench ${source} ${bench_helpers_${module}})
+  target_include_directories(mkpose_${module}_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/${module})
   target_link_libraries(mkpose_${module}_bench PRIVATE ${lib} benchmark::benchmark)
   target_compile_definitions(mkpose_${module}_bench PRIVATE MKPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()

@@ -11,7 +11,7 @@
 #include "mkpose/cloud/foreground.h"
 #include "mkpose/cloud/voxel.h"
 // The scene renderer of the tests (not part of any library).
-#include "../tests/cloud/scene_testlib.cc"
+#include "scene_testlib.h"
 
 namespace mkpose {
 namespace {

@@ -11,45 +11,12 @@
 #include "mkpose/geometry/body.h"
 #include "mkpose/mvs/mvs.h"
 #include "mkpose/util/timer.h"
+#include "texture.h"
 
 namespace mkpose {
 namespace {
 
 constexpr int kW = 640, kH = 480;
-
-double Lattice(int64_t ix, int64_t iy, uint32_t seed) {
-  uint64_t h = static_cast<uint64_t>(ix) * 0x9E3779B97F4A7C15ull ^
-               static_cast<uint64_t>(iy) * 0xC2B2AE3D27D4EB4Full ^
-               seed * 0x165667B19E3779F9ull;
-  h ^= h >> 29;
-  h *= 0xBF58476D1CE4E5B9ull;
-  h ^= h >> 32;
-  return static_cast<double>(h & 0xFFFF) / 65535.0;
-}
-double Noise(double x, double y, double s, uint32_t seed) {
-  const double fx = x / s, fy = y / s, x0 = std::floor(fx), y0 = std::floor(fy);
-  const double tx = fx - x0, ty = fy - y0;
-  const auto ix = static_cast<int64_t>(x0), iy = static_cast<int64_t>(y0);
-  return (Lattice(ix, iy, seed) * (1 - tx) + Lattice(ix + 1, iy, seed) * tx) * (1 - ty) +
-         (Lattice(ix, iy + 1, seed) * (1 - tx) + Lattice(ix + 1, iy + 1, seed) * tx) * ty;
-}
-ImageU8 Frame(double dx, uint32_t seed) {
-  ImageU8 img(kW, kH, 1);
-  for (int v = 0; v < kH; ++v)
-    for (int u = 0; u < kW; ++u)
-      img.at(u, v) = static_cast<uint8_t>(
-          255 * (0.6 * Noise(u - dx, v, 12, seed) + 0.4 * Noise(u - dx, v, 4, seed + 1)));
-  return img;
-}
-
-Capsule Cap(Eigen::Vector3d a, Eigen::Vector3d b, double r, int s) {
-  Capsule c;
-  c.a = a;
-  c.b = b;
-  c.radius = r;
-  c.segment = s;
-  return c;
-}
 
 // A T-pose of 15 capsules around (x0, 0), standing on the floor.
 std::vector<Capsule> Body(double x0) {
@@ -57,21 +24,21 @@ std::vector<Capsule> Body(double x0) {
   auto P = [&](double x, double y, double z) -> Eigen::Vector3d {
     return o + Eigen::Vector3d(x, y, z);
   };
-  return {Cap(P(0, 0, 1.55), P(0, 0, 1.70), 0.10, kHead),
-          Cap(P(0, 0, 1.15), P(0, 0, 1.40), 0.15, kTorso),
-          Cap(P(0, 0, 0.95), P(0, 0, 1.05), 0.15, kPelvis),
-          Cap(P(0.20, 0, 1.40), P(0.48, 0, 1.40), 0.05, kLUpperArm),
-          Cap(P(0.50, 0, 1.40), P(0.75, 0, 1.40), 0.04, kLForearm),
-          Cap(P(0.78, 0, 1.40), P(0.88, 0, 1.40), 0.04, kLHand),
-          Cap(P(-0.20, 0, 1.40), P(-0.48, 0, 1.40), 0.05, kRUpperArm),
-          Cap(P(-0.50, 0, 1.40), P(-0.75, 0, 1.40), 0.04, kRForearm),
-          Cap(P(-0.78, 0, 1.40), P(-0.88, 0, 1.40), 0.04, kRHand),
-          Cap(P(0.10, 0, 0.55), P(0.10, 0, 0.85), 0.07, kLThigh),
-          Cap(P(0.10, 0, 0.12), P(0.10, 0, 0.45), 0.05, kLShank),
-          Cap(P(0.10, 0.05, 0.04), P(0.10, 0.15, 0.04), 0.04, kLFoot),
-          Cap(P(-0.10, 0, 0.55), P(-0.10, 0, 0.85), 0.07, kRThigh),
-          Cap(P(-0.10, 0, 0.12), P(-0.10, 0, 0.45), 0.05, kRShank),
-          Cap(P(-0.10, 0.05, 0.04), P(-0.10, 0.15, 0.04), 0.04, kRFoot)};
+  return {Capsule(P(0, 0, 1.55), P(0, 0, 1.70), 0.10, kHead),
+          Capsule(P(0, 0, 1.15), P(0, 0, 1.40), 0.15, kTorso),
+          Capsule(P(0, 0, 0.95), P(0, 0, 1.05), 0.15, kPelvis),
+          Capsule(P(0.20, 0, 1.40), P(0.48, 0, 1.40), 0.05, kLUpperArm),
+          Capsule(P(0.50, 0, 1.40), P(0.75, 0, 1.40), 0.04, kLForearm),
+          Capsule(P(0.78, 0, 1.40), P(0.88, 0, 1.40), 0.04, kLHand),
+          Capsule(P(-0.20, 0, 1.40), P(-0.48, 0, 1.40), 0.05, kRUpperArm),
+          Capsule(P(-0.50, 0, 1.40), P(-0.75, 0, 1.40), 0.04, kRForearm),
+          Capsule(P(-0.78, 0, 1.40), P(-0.88, 0, 1.40), 0.04, kRHand),
+          Capsule(P(0.10, 0, 0.55), P(0.10, 0, 0.85), 0.07, kLThigh),
+          Capsule(P(0.10, 0, 0.12), P(0.10, 0, 0.45), 0.05, kLShank),
+          Capsule(P(0.10, 0.05, 0.04), P(0.10, 0.15, 0.04), 0.04, kLFoot),
+          Capsule(P(-0.10, 0, 0.55), P(-0.10, 0, 0.85), 0.07, kRThigh),
+          Capsule(P(-0.10, 0, 0.12), P(-0.10, 0, 0.45), 0.05, kRShank),
+          Capsule(P(-0.10, 0.05, 0.04), P(-0.10, 0.15, 0.04), 0.04, kRFoot)};
 }
 
 // Points around the capsules' side surfaces, `spacing` apart.
@@ -132,7 +99,8 @@ struct Scene {
           Eigen::Vector3d(0.2, 3, 1.8), Eigen::Vector3d(0, -3, 1.8)})
       cameras.push_back(Kinect(eye));
     for (int k = 0; k < 4; ++k)
-      for (int f = 0; f < 2; ++f) frames.push_back(Frame(3.0 * f, 11 + k));
+      for (int f = 0; f < 2; ++f)
+        frames.push_back(test::TexturedFrame(kW, kH, 3.0 * f, 0, 11 + k));
     GraphOptions go;
     naive = BuildNaiveGraph(current, go);
   }

@@ -18,26 +18,17 @@ namespace {
 constexpr int kW = 640, kH = 480;
 constexpr double kPi = 3.14159265358979323846;
 
-Capsule Cap(Eigen::Vector3d a, Eigen::Vector3d b, double r, int s) {
-  Capsule c;
-  c.a = a;
-  c.b = b;
-  c.radius = r;
-  c.segment = s;
-  return c;
-}
-
 // Pelvis, torso, right arm at abduction `theta` (radians from hanging), head.
 std::vector<Capsule> Pose(double theta) {
   const Eigen::Vector3d shoulder(-0.2, 0, 1.42);
   const Eigen::Vector3d dir(-std::sin(theta), 0, -std::cos(theta));
   const Eigen::Vector3d elbow = shoulder + 0.28 * dir, wrist = elbow + 0.25 * dir;
-  return {Cap({0, 0, 0.90}, {0, 0, 1.05}, 0.14, kPelvis),
-          Cap({0, 0, 1.12}, {0, 0, 1.40}, 0.15, kTorso),
-          Cap({0, 0, 1.58}, {0, 0, 1.70}, 0.10, kHead),
-          Cap(shoulder, elbow - 0.02 * dir, 0.05, kRUpperArm),
-          Cap(elbow, wrist - 0.02 * dir, 0.04, kRForearm),
-          Cap(wrist, wrist + 0.10 * dir, 0.04, kRHand)};
+  return {Capsule({0, 0, 0.90}, {0, 0, 1.05}, 0.14, kPelvis),
+          Capsule({0, 0, 1.12}, {0, 0, 1.40}, 0.15, kTorso),
+          Capsule({0, 0, 1.58}, {0, 0, 1.70}, 0.10, kHead),
+          Capsule(shoulder, elbow - 0.02 * dir, 0.05, kRUpperArm),
+          Capsule(elbow, wrist - 0.02 * dir, 0.04, kRForearm),
+          Capsule(wrist, wrist + 0.10 * dir, 0.04, kRHand)};
 }
 
 struct SurfacePoint {

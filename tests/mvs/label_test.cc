@@ -11,22 +11,13 @@
 namespace mkpose {
 namespace {
 
-Capsule MakeCapsule(Eigen::Vector3d a, Eigen::Vector3d b, double r, int segment) {
-  Capsule c;
-  c.a = a;
-  c.b = b;
-  c.radius = r;
-  c.segment = segment;
-  return c;
-}
-
 // A torso (radius 0.15 m, along z) and a left forearm (radius 0.05 m, along x)
 // whose capsule overlaps the torso's.
 std::vector<SubjectCapsules> TwoSegments(int subject = 0) {
   SubjectCapsules s;
   s.subject = subject;
-  s.capsules.push_back(MakeCapsule({0, 0, 1.0}, {0, 0, 1.5}, 0.15, kTorso));
-  s.capsules.push_back(MakeCapsule({0.1, 0, 1.2}, {0.4, 0, 1.2}, 0.05, kLForearm));
+  s.capsules.push_back(Capsule({0, 0, 1.0}, {0, 0, 1.5}, 0.15, kTorso));
+  s.capsules.push_back(Capsule({0.1, 0, 1.2}, {0.4, 0, 1.2}, 0.05, kLForearm));
   return {s};
 }
 

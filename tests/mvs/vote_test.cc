@@ -34,15 +34,6 @@ Eigen::Isometry3d CameraFromWorld(int k) {
   return T;
 }
 
-Capsule MakeCapsule(Eigen::Vector3d a, Eigen::Vector3d b, double r, int segment) {
-  Capsule c;
-  c.a = a;
-  c.b = b;
-  c.radius = r;
-  c.segment = segment;
-  return c;
-}
-
 // Chains whose frames 0..n are one static texture: the flow is (about) zero and
 // n flow frames are used.
 struct Rig {
@@ -106,9 +97,9 @@ TEST(MultiViewVoter, LabelsWhereViewsAgree) {
     SubjectCapsules subject;
     subject.subject = subject_index;
     subject.capsules.push_back(
-        MakeCapsule({-0.3, -0.15, 2}, {0.3, -0.15, 2}, 0.05, kLForearm));
+        Capsule({-0.3, -0.15, 2}, {0.3, -0.15, 2}, 0.05, kLForearm));
     subject.capsules.push_back(
-        MakeCapsule({-0.3, 0.15, 2}, {0.3, 0.15, 2}, 0.05, kRForearm));
+        Capsule({-0.3, 0.15, 2}, {0.3, 0.15, 2}, 0.05, kRForearm));
     const std::vector<SubjectCapsules> posture = {subject};
     std::vector<Eigen::Vector3f> previous, current;
     std::vector<int> truth;
@@ -168,10 +159,10 @@ TEST(MultiViewVoter, TieGoesToTheClosestSegmentIn3D) {
     // The closer capsule's surface is 5 cm from p, the other's 15 cm.
     SubjectCapsules s;
     const double near_y = 0.10, far_y = 0.20;
-    s.capsules.push_back(MakeCapsule({-0.1, closer == kLForearm ? near_y : far_y, 2},
+    s.capsules.push_back(Capsule({-0.1, closer == kLForearm ? near_y : far_y, 2},
                                      {0.1, closer == kLForearm ? near_y : far_y, 2}, 0.05,
                                      kLForearm));
-    s.capsules.push_back(MakeCapsule({-0.1, closer == kRForearm ? -near_y : -far_y, 2},
+    s.capsules.push_back(Capsule({-0.1, closer == kRForearm ? -near_y : -far_y, 2},
                                      {0.1, closer == kRForearm ? -near_y : -far_y, 2},
                                      0.05, kRForearm));
     MultiViewVoter voter(ImageOnly());
@@ -191,8 +182,8 @@ TEST(MultiViewVoter, DepthGateDropsMovedPointsAtAnotherDepth) {
   const TieScene scene;
   Rig rig(2, 1);
   SubjectCapsules s;
-  s.capsules.push_back(MakeCapsule({-0.1, 0.10, 2}, {0.1, 0.10, 2}, 0.05, kLForearm));
-  s.capsules.push_back(MakeCapsule({-0.1, -0.20, 2}, {0.1, -0.20, 2}, 0.05, kRForearm));
+  s.capsules.push_back(Capsule({-0.1, 0.10, 2}, {0.1, 0.10, 2}, 0.05, kLForearm));
+  s.capsules.push_back(Capsule({-0.1, -0.20, 2}, {0.1, -0.20, 2}, 0.05, kRForearm));
   for (double gate : {0.0, 0.5, 0.05}) {
     VoteOptions options;
     options.max_depth_difference_m = gate;
@@ -217,10 +208,10 @@ TEST(MultiViewVoter, VoteExcessDropsVotesForFarCapsules) {
   for (int closer : {kLForearm, kRForearm}) {
     SubjectCapsules s;
     const double near_y = 0.10, far_y = 0.20;
-    s.capsules.push_back(MakeCapsule({-0.1, closer == kLForearm ? near_y : far_y, 2},
+    s.capsules.push_back(Capsule({-0.1, closer == kLForearm ? near_y : far_y, 2},
                                      {0.1, closer == kLForearm ? near_y : far_y, 2}, 0.05,
                                      kLForearm));
-    s.capsules.push_back(MakeCapsule({-0.1, closer == kRForearm ? -near_y : -far_y, 2},
+    s.capsules.push_back(Capsule({-0.1, closer == kRForearm ? -near_y : -far_y, 2},
                                      {0.1, closer == kRForearm ? -near_y : -far_y, 2},
                                      0.05, kRForearm));
     for (double excess : {0.05, 0.2}) {
@@ -250,8 +241,8 @@ TEST(MultiViewVoter, MajorityBeatsTheCloserSegment) {
   Rig rig(3, 1);
   rig.cameras[2].rgb_from_world = CameraFromWorld(0);
   SubjectCapsules s;
-  s.capsules.push_back(MakeCapsule({-0.1, 0.5, 2}, {0.1, 0.5, 2}, 0.05, kLForearm));
-  s.capsules.push_back(MakeCapsule({-0.1, 0.1, 2}, {0.1, 0.1, 2}, 0.05, kRForearm));
+  s.capsules.push_back(Capsule({-0.1, 0.5, 2}, {0.1, 0.5, 2}, 0.05, kLForearm));
+  s.capsules.push_back(Capsule({-0.1, 0.1, 2}, {0.1, 0.1, 2}, 0.05, kRForearm));
   MultiViewVoter voter(ImageOnly());
   voter.SetPrevious(rig.cameras, 0, 1, scene.previous, scene.labels, {}, {s});
   const VoteResult r = voter.Vote({scene.p}, {});
@@ -267,8 +258,8 @@ TEST(MultiViewVoter, ContestedVotesCanLeaveThePointUnlabelled) {
   Rig rig(3, 1);
   rig.cameras[2].rgb_from_world = CameraFromWorld(0);
   SubjectCapsules s;
-  s.capsules.push_back(MakeCapsule({-0.1, 0.5, 2}, {0.1, 0.5, 2}, 0.05, kLForearm));
-  s.capsules.push_back(MakeCapsule({-0.1, 0.1, 2}, {0.1, 0.1, 2}, 0.05, kRForearm));
+  s.capsules.push_back(Capsule({-0.1, 0.5, 2}, {0.1, 0.5, 2}, 0.05, kLForearm));
+  s.capsules.push_back(Capsule({-0.1, 0.1, 2}, {0.1, 0.1, 2}, 0.05, kRForearm));
   for (bool on : {false, true}) {
     VoteOptions options = ImageOnly();
     options.contested_unlabelled = on;
@@ -295,8 +286,8 @@ TEST(MultiViewVoter, NoVoteFallsBackToTheClosestSegmentWithinTheMaximumDistance)
   Rig rig(2, 1);
   SubjectCapsules s;
   // Surface 5 cm below q = (0, 0.3, 2): within the default 10 cm.
-  s.capsules.push_back(MakeCapsule({-0.1, 0.4, 2}, {0.1, 0.4, 2}, 0.05, kLFoot));
-  s.capsules.push_back(MakeCapsule({-0.1, -0.5, 2}, {0.1, -0.5, 2}, 0.05, kHead));
+  s.capsules.push_back(Capsule({-0.1, 0.4, 2}, {0.1, 0.4, 2}, 0.05, kLFoot));
+  s.capsules.push_back(Capsule({-0.1, -0.5, 2}, {0.1, -0.5, 2}, 0.05, kHead));
   MultiViewVoter voter(VoteOptions{});
   voter.SetPrevious(rig.cameras, 0, 1, scene.previous, scene.labels, {}, {s});
   // q and r project 60 px or more from every moved point in both cameras; r is

@@ -178,7 +178,9 @@ TEST_F(FidelityFiles, LabelsMatchDepthPixelForPixel) {
       for (int v = 0; v < 480; ++v)
         for (int u = 0; u < 640; ++u) {
           // Rightmost 8 columns: never a depth.
-          if (u >= 632) EXPECT_EQ(ra.at(u, v), kRawDepthInvalid);
+          if (u >= 632) {
+            EXPECT_EQ(ra.at(u, v), kRawDepthInvalid);
+          }
           if (la.at(u, v) != 0) {
             ++labelled;
             EXPECT_EQ(la.at(u, v), LabelOf(0, SegmentOfLabel(la.at(u, v))));

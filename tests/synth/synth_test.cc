@@ -195,8 +195,9 @@ TEST(WriteSequence, DeviceClockWrapIsReadBackByIo) {
       if (!f.has_depth) continue;
       // Unwrapped device time follows host time across the wrap.
       EXPECT_GT(f.depth_device_s, last[f.kinect]);
-      if (last[f.kinect] >= 0)
+      if (last[f.kinect] >= 0) {
         EXPECT_NEAR(f.depth_device_s - last[f.kinect], 1 / 30.0, 0.008);
+      }
       last[f.kinect] = f.depth_device_s;
     }
   }

@@ -123,6 +123,7 @@ options:
   mvs.depth_tolerance_m: 0.06
   mvs.max_depth_difference_m: 0.05
   mvs.max_vote_excess_m: 0
+  mvs.contested_unlabelled: false
   mvs.grid_cell_px: 8
   mvs.flow.algorithm: dis
   mvs.flow.dis_preset: ultrafast

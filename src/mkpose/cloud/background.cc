@@ -327,7 +327,8 @@ void MinimumBackground::Apply(const ImageF& depth_m, ImageU8* mask) {
   // passing in front of the far worker's still hip erased the hip for good).
   // Only candidates can be foreground, and only flagged pixels carry a mark:
   // two sparse passes.
-  std::fill(next_still_.begin(), next_still_.end(), 0);
+  // next_still_ holds marks two frame sets old, all listed in flagged_.
+  for (int32_t i : flagged_) next_still_[i] = 0;
   flagged_.clear();
   at_bg_.clear();
   const float* depth = depth_m.data.data();

@@ -6,12 +6,8 @@
 namespace mkpose {
 
 Eigen::Vector2d CameraModel::DistortNormalized(const Eigen::Vector2d& xy) const {
-  const double x = xy.x(), y = xy.y();
-  const double k1 = dist[0], k2 = dist[1], p1 = dist[2], p2 = dist[3], k3 = dist[4];
-  const double r2 = x * x + y * y;
-  const double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
-  const double xd = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
-  const double yd = y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
+  double xd, yd;
+  DistortNormalizedXY(dist.data(), xy.x(), xy.y(), &xd, &yd);
   return {K(0, 0) * xd + K(0, 1) * yd + K(0, 2), K(1, 1) * yd + K(1, 2)};
 }
 

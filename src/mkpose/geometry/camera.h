@@ -8,6 +8,17 @@
 
 namespace mkpose {
 
+// OpenCV's 5-parameter distortion (k1 k2 p1 p2 k3) of normalised coordinates
+// (x, y) = (X/Z, Y/Z), in the precision the caller works in.
+template <typename T>
+inline void DistortNormalizedXY(const T dist[5], T x, T y, T* xd, T* yd) {
+  const T k1 = dist[0], k2 = dist[1], p1 = dist[2], p2 = dist[3], k3 = dist[4];
+  const T r2 = x * x + y * y;
+  const T radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
+  *xd = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
+  *yd = y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
+}
+
 struct CameraModel {
   int width = 640;
   int height = 480;

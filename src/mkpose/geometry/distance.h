@@ -24,6 +24,9 @@ namespace mkpose {
 // One segment of the fitter's shape model (sec. 2): the points within `radius`
 // of the axis [a, b]. `segment` is a Segment id (1..15).
 struct Capsule {
+  Capsule() = default;
+  Capsule(const Eigen::Vector3d& a_, const Eigen::Vector3d& b_, double radius_, int segment_)
+      : a(a_), b(b_), radius(radius_), segment(segment_) {}
   Eigen::Vector3d a = Eigen::Vector3d::Zero();
   Eigen::Vector3d b = Eigen::Vector3d::Zero();
   double radius = 0;

@@ -88,8 +88,7 @@ struct FlowChain::Impl {
   std::deque<int64_t> ids;
   std::deque<RoiFlow> flows;  // at working size; flows[i]: ids[i] -> ids[i+1]
   cv::Mat last;               // last grey frame at working size
-  cv::Rect last_roi;          // its region of interest, working pixels
-  bool last_whole = true;     // ... which is the whole image
+  cv::Rect last_roi;          // its region of interest, working pixels (may be whole)
   int width = 0, height = 0;  // full-resolution size
   float sx = 1, sy = 1;       // full / working size
   int prescale_halvings = 0;  // dis_prescale: times each image is halved first
@@ -112,18 +111,23 @@ struct FlowChain::Impl {
     return flow;
   }
 
-  // The flow from `a` to `b` (working size) on the union of both regions.
-  RoiFlow FlowInRegion(const cv::Mat& a, const cv::Rect& roi_a, bool whole_a, const cv::Mat& b,
-                       const cv::Rect& roi_b, bool whole_b) {
+  // The flow from `a` to `b` (working size) on the union of both regions (a
+  // region that is the whole image: the whole image).
+  RoiFlow FlowInRegion(const cv::Mat& a, const cv::Rect& roi_a, const cv::Mat& b,
+                       const cv::Rect& roi_b) {
+    const cv::Rect image(0, 0, a.cols, a.rows);
     RoiFlow f;
-    if (whole_a || whole_b) {
-      f.rect = cv::Rect(0, 0, a.cols, a.rows);
+    f.rect = image;
+    if (roi_a == image || roi_b == image) {
       f.flow = Flow(a, b);
       return f;
     }
-    f.whole = false;
     cv::Rect r = Union(roi_a, roi_b);
-    if (r.empty()) return f;  // nothing of interest in either frame
+    f.whole = false;
+    if (r.empty()) {  // nothing of interest in either frame
+      f.rect = r;
+      return f;
+    }
     const int margin = static_cast<int>(std::ceil(options.roi_margin_px / std::max(sx, sy)));
     r = cv::Rect(r.x - margin, r.y - margin, r.width + 2 * margin, r.height + 2 * margin);
     // At least kMinRoi square, moved inside the image (it keeps covering the
@@ -134,16 +138,9 @@ struct FlowChain::Impl {
     const int h = std::min(a.rows, std::max(r.height, min_h));
     const int x = std::clamp(r.x - (w - r.width) / 2, 0, a.cols - w);
     const int y = std::clamp(r.y - (h - r.height) / 2, 0, a.rows - h);
-    r = cv::Rect(x, y, w, h);
-    const cv::Rect image(0, 0, a.cols, a.rows);
-    if (r == image) {
-      f.whole = true;
-      f.rect = r;
-      f.flow = Flow(a, b);
-      return f;
-    }
-    f.rect = r;
-    f.flow = Flow(a(r).clone(), b(r).clone());
+    f.rect = cv::Rect(x, y, w, h);
+    f.whole = f.rect == image;
+    f.flow = f.whole ? Flow(a, b) : Flow(a(f.rect).clone(), b(f.rect).clone());
     return f;
   }
 
@@ -254,11 +251,10 @@ void FlowChain::Push(int64_t frame_id, const ImageU8& grey, const PixelRect* roi
   const bool whole = roi == nullptr || !m.options.roi;
   const cv::Rect working_roi = whole ? cv::Rect(0, 0, g.cols, g.rows) : m.WorkingRoi(*roi);
   if (!m.ids.empty())
-    m.flows.push_back(m.FlowInRegion(m.last, m.last_roi, m.last_whole, g, working_roi, whole));
+    m.flows.push_back(m.FlowInRegion(m.last, m.last_roi, g, working_roi));
   m.ids.push_back(frame_id);
   m.last = g;
   m.last_roi = working_roi;
-  m.last_whole = whole;
   while (static_cast<int>(m.ids.size()) > m.options.max_chain_frames) {
     m.ids.pop_front();
     m.flows.pop_front();
@@ -279,7 +275,6 @@ void FlowChain::Clear() {
   impl_->flows.clear();
   impl_->last.release();
   impl_->last_roi = cv::Rect();
-  impl_->last_whole = true;
 }
 
 FlowChain::FlowChain(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}

@@ -102,7 +102,7 @@ int PixelGrid::Nearest(const Eigen::Vector2f& q, float radius, float* dist_px) c
 namespace {
 
 struct Projection {
-  Eigen::Vector2f uv;
+  Eigen::Vector2f uv = Eigen::Vector2f::Zero();
   float z = 0;
   bool in_image = false;
 };
@@ -112,7 +112,8 @@ struct Projection {
 struct FloatCamera {
   Eigen::Matrix3f R;
   Eigen::Vector3f t;
-  float fx, fy, cx, cy, skew, k1, k2, p1, p2, k3;
+  float fx, fy, cx, cy, skew;
+  float dist[5];
   float width, height;
   FloatCamera(const CameraModel& c, const Eigen::Isometry3d& from_world)
       : R(from_world.linear().cast<float>()),
@@ -122,11 +123,9 @@ struct FloatCamera {
         cx(static_cast<float>(c.K(0, 2))),
         cy(static_cast<float>(c.K(1, 2))),
         skew(static_cast<float>(c.K(0, 1))),
-        k1(static_cast<float>(c.dist[0])),
-        k2(static_cast<float>(c.dist[1])),
-        p1(static_cast<float>(c.dist[2])),
-        p2(static_cast<float>(c.dist[3])),
-        k3(static_cast<float>(c.dist[4])),
+        dist{static_cast<float>(c.dist[0]), static_cast<float>(c.dist[1]),
+             static_cast<float>(c.dist[2]), static_cast<float>(c.dist[3]),
+             static_cast<float>(c.dist[4])},
         width(static_cast<float>(c.width)),
         height(static_cast<float>(c.height)) {}
   // False behind the camera.
@@ -134,11 +133,8 @@ struct FloatCamera {
     const Eigen::Vector3f p = R * world + t;
     if (!(p.z() > 0)) return false;
     const float iz = 1.f / p.z();
-    const float x = p.x() * iz, y = p.y() * iz;
-    const float r2 = x * x + y * y;
-    const float radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
-    const float xd = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
-    const float yd = y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
+    float xd, yd;
+    DistortNormalizedXY(dist, p.x() * iz, p.y() * iz, &xd, &yd);
     *uv = Eigen::Vector2f(fx * xd + skew * yd + cx, fy * yd + cy);
     *z = p.z();
     return true;
@@ -156,11 +152,8 @@ std::vector<Projection> ProjectAll(const std::vector<Eigen::Vector3f>& points,
   std::vector<Projection> out(points.size());
   for (size_t i = 0; i < points.size(); ++i) {
     Projection& o = out[i];
-    if (!cam.Project(points[i], &o.uv, &o.z)) {
-      o = Projection();
-      continue;
-    }
-    o.in_image = cam.InImage(o.uv);
+    // Behind the camera: the default, not in the image.
+    if (cam.Project(points[i], &o.uv, &o.z)) o.in_image = cam.InImage(o.uv);
   }
   return out;
 }
@@ -190,7 +183,6 @@ std::vector<uint8_t> Visible(const std::vector<Eigen::Vector3f>& points,
         continue;  // no evidence
       const int u = static_cast<int>(std::lround(uv.x())),
                 v = static_cast<int>(std::lround(uv.y()));
-      if (u < 0 || v < 0 || u >= depth->width || v >= depth->height) continue;
       const float d = depth->at(u, v);
       // Invalid depth (shadow, edge) is no evidence of an occluder.
       if (d > 0 && d < z - tolerance) visible[i] = 0;
