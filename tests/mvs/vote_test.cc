@@ -152,19 +152,23 @@ struct TieScene {
   std::vector<int> labels = {kLForearm, kRForearm};
 };
 
+// The two forearms' capsules of the tie scene: `closer`'s surface 5 cm from
+// p, the other's 15 cm.
+SubjectCapsules TieCapsules(int closer) {
+  const double near_y = 0.10, far_y = 0.20;
+  const double left_y = closer == kLForearm ? near_y : far_y;
+  const double right_y = closer == kRForearm ? -near_y : -far_y;
+  SubjectCapsules s;
+  s.capsules.push_back(Capsule({-0.1, left_y, 2}, {0.1, left_y, 2}, 0.05, kLForearm));
+  s.capsules.push_back(Capsule({-0.1, right_y, 2}, {0.1, right_y, 2}, 0.05, kRForearm));
+  return s;
+}
+
 TEST(MultiViewVoter, TieGoesToTheClosestSegmentIn3D) {
   const TieScene scene;
   Rig rig(2, 1);
   for (int closer : {kLForearm, kRForearm}) {
-    // The closer capsule's surface is 5 cm from p, the other's 15 cm.
-    SubjectCapsules s;
-    const double near_y = 0.10, far_y = 0.20;
-    s.capsules.push_back(Capsule({-0.1, closer == kLForearm ? near_y : far_y, 2},
-                                     {0.1, closer == kLForearm ? near_y : far_y, 2}, 0.05,
-                                     kLForearm));
-    s.capsules.push_back(Capsule({-0.1, closer == kRForearm ? -near_y : -far_y, 2},
-                                     {0.1, closer == kRForearm ? -near_y : -far_y, 2},
-                                     0.05, kRForearm));
+    const SubjectCapsules s = TieCapsules(closer);
     MultiViewVoter voter(ImageOnly());
     voter.SetPrevious(rig.cameras, 0, 1, scene.previous, scene.labels, {}, {s});
     const VoteResult r = voter.Vote({scene.p}, {});
@@ -206,14 +210,7 @@ TEST(MultiViewVoter, VoteExcessDropsVotesForFarCapsules) {
   const TieScene scene;
   Rig rig(2, 1);
   for (int closer : {kLForearm, kRForearm}) {
-    SubjectCapsules s;
-    const double near_y = 0.10, far_y = 0.20;
-    s.capsules.push_back(Capsule({-0.1, closer == kLForearm ? near_y : far_y, 2},
-                                     {0.1, closer == kLForearm ? near_y : far_y, 2}, 0.05,
-                                     kLForearm));
-    s.capsules.push_back(Capsule({-0.1, closer == kRForearm ? -near_y : -far_y, 2},
-                                     {0.1, closer == kRForearm ? -near_y : -far_y, 2},
-                                     0.05, kRForearm));
+    const SubjectCapsules s = TieCapsules(closer);
     for (double excess : {0.05, 0.2}) {
       VoteOptions options = ImageOnly();
       options.max_vote_excess_m = excess;
