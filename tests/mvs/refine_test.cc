@@ -195,6 +195,60 @@ TEST(RefineGraph, TouchingNonAdjacentSegmentsAreCut) {
                       (points[v] - points[refined.targets[e]]).norm());
 }
 
+TEST(RefineGraph, AnEntryWithoutReverseStandsAlone) {
+  // Rows 0: {1, 2}, 1: {0}, 2: {} -- 0 -> 2 has no reverse entry. 0 is labelled,
+  // 1 and 2 are not: rule b rejects 0 -> 1 and 0 -> 2, 1 -> 0 passes.
+  Graph g;
+  g.num_vertices = 3;
+  g.offsets = {0, 2, 3, 3};
+  g.targets = {1, 2, 0};
+  g.weights = {0.02f, 0.03f, 0.02f};
+  const std::vector<int> labels = {kTorso, 0, 0};
+  const Graph u = RefineGraph(g, labels, {});
+  EXPECT_TRUE(HasEdge(u, 0, 1));  // the union: 1 -> 0 passed
+  EXPECT_TRUE(HasEdge(u, 1, 0));
+  EXPECT_FALSE(HasEdge(u, 0, 2));  // nothing passed
+  RefineOptions both;
+  both.combine = "intersection";
+  EXPECT_EQ(RefineGraph(g, labels, both).num_edges(), 0);
+  // Unlabelled: every entry passes; the lone one survives the intersection
+  // only if its missing reverse counted as passed, which it must not.
+  const Graph i0 = RefineGraph(g, {0, 0, 0}, both);
+  EXPECT_TRUE(HasEdge(i0, 0, 1));
+  EXPECT_TRUE(HasEdge(i0, 1, 0));
+  EXPECT_FALSE(HasEdge(i0, 0, 2));
+}
+
+TEST(RefineGraph, SymmetricInSymmetricOut) {
+  // Random symmetric graphs with random labels (some unlabelled, two subjects):
+  // an undirected edge is kept or dropped as a whole under both combinations,
+  // which fails as soon as an entry is paired with the wrong reverse.
+  uint32_t state = 12345;
+  auto next = [&state](uint32_t m) {
+    state = state * 1664525u + 1013904223u;
+    return (state >> 8) % m;
+  };
+  for (int trial = 0; trial < 20; ++trial) {
+    const int n = 30 + static_cast<int>(next(40));
+    std::vector<std::tuple<int, int, float>> edges;
+    for (int a = 0; a < n; ++a)
+      for (int b = a + 1; b < n; ++b)
+        if (next(5) == 0) edges.emplace_back(a, b, 0.01f + 0.001f * static_cast<float>(next(40)));
+    const Graph naive = MakeGraph(n, edges);
+    std::vector<int> labels(n);
+    for (int& l : labels) l = next(3) == 0 ? 0 : LabelOf(next(2), 1 + next(kNumSegments));
+    for (const char* combine : {"union", "intersection"}) {
+      RefineOptions o;
+      o.combine = combine;
+      RefineStats s;
+      const Graph refined = RefineGraph(naive, labels, o, &s);
+      EXPECT_TRUE(IsSymmetric(refined)) << "trial " << trial << " " << combine;
+      EXPECT_EQ(refined.num_edges(), s.refined_edges) << "trial " << trial;
+      ExpectCountsAddUp(s);
+    }
+  }
+}
+
 TEST(RefineGraph, BadInput) {
   const Graph naive = MakeGraph(2, {{0, 1, 0.03f}});
   EXPECT_THROW(RefineGraph(naive, {1}, {}), std::invalid_argument);

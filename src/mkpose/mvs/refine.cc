@@ -1,6 +1,7 @@
 #include "mkpose/mvs/refine.h"
 
 #include <algorithm>
+#include <array>
 #include <limits>
 #include <stdexcept>
 
@@ -52,6 +53,15 @@ Graph RefineGraph(const Graph& naive, const std::vector<int>& labels,
   RefineStats s;
   const float inf = std::numeric_limits<float>::infinity();
   const bool incompatible_only = options.rule_c_other == "incompatible";
+  // EdgeInvalid() as a table: per segment, the mask of segments it may touch.
+  std::array<uint32_t, 16> compatible{};
+  for (int a = 0; a < 16; ++a)
+    for (int b = 0; b < 16; ++b)
+      if (SegmentsCompatible(a, b)) compatible[a] |= 1u << b;
+  auto invalid = [&compatible](int a, int b) {  // both labelled
+    return SubjectOfLabel(a) != SubjectOfLabel(b) ||
+           !((compatible[SegmentOfLabel(a)] >> SegmentOfLabel(b)) & 1u);
+  };
   for (int v = 0; v < n; ++v) {
     const int lv = labels[v];
     const int begin = naive.offsets[v], end = naive.offsets[v + 1];
@@ -81,7 +91,7 @@ Graph RefineGraph(const Graph& naive, const std::vector<int>& labels,
       if (lv != 0 && ln != 0) {
         // Rule a: "both ... labelled but not adjacent or do not belong to the same
         // segment" (different subjects too: FORMAT.md's invalid edge).
-        if (options.rule_a && EdgeInvalid(lv, ln)) c = kRuleA;
+        if (options.rule_a && invalid(lv, ln)) c = kRuleA;
       } else if (lv != 0) {
         // Rule b: "the vertex is labelled but its neighbour is unlabelled".
         if (options.rule_b) c = kRuleB;
@@ -93,7 +103,7 @@ Graph RefineGraph(const Graph& naive, const std::vector<int>& labels,
           other = inf;
           for (int f = begin; f < end; ++f) {
             const int lm = labels[naive.targets[f]];
-            if (lm != 0 && EdgeInvalid(ln, lm)) other = std::min(other, naive.weights[f]);
+            if (lm != 0 && invalid(ln, lm)) other = std::min(other, naive.weights[f]);
           }
         }
         if (naive.weights[e] > other) c = kRuleC;
@@ -116,13 +126,27 @@ Graph RefineGraph(const Graph& naive, const std::vector<int>& labels,
     }
   }
   const bool use_union = options.combine == "union";
-  // Index of the reverse entry (t -> v) in t's sorted row, -1 when absent.
-  auto reverse = [&](int v, int t) {
-    const auto first = naive.targets.begin() + naive.offsets[t];
-    const auto last = naive.targets.begin() + naive.offsets[t + 1];
-    const auto it = std::lower_bound(first, last, v);
-    return it != last && *it == v ? static_cast<int>(it - naive.targets.begin()) : -1;
-  };
+  // reverse[e]: the entry t -> v of the entry e = v -> t, -1 when absent. Rows
+  // are sorted, so visiting v in order meets the entries u -> t (u < t) of
+  // each row t in order too: one cursor per row instead of a search per entry.
+  std::vector<int> reverse(naive.targets.size(), -1);
+  {
+    std::vector<int> cursor(naive.offsets.begin(), naive.offsets.end() - 1);
+    for (int v = 0; v < n; ++v)
+      for (int e = naive.offsets[v]; e < naive.offsets[v + 1]; ++e) {
+        const int t = naive.targets[e];
+        if (t == v) reverse[e] = e;  // a loop is its own reverse
+        if (t <= v) continue;
+        int& c = cursor[t];
+        const int row_end = naive.offsets[t + 1];
+        while (c < row_end && naive.targets[c] < v) ++c;
+        if (c < row_end && naive.targets[c] == v) {
+          reverse[e] = c;
+          reverse[c] = e;
+          ++c;
+        }
+      }
+  }
   Graph out;
   out.num_vertices = n;
   out.offsets.assign(n + 1, 0);
@@ -131,7 +155,7 @@ Graph RefineGraph(const Graph& naive, const std::vector<int>& labels,
   for (int v = 0; v < n; ++v) {
     for (int e = naive.offsets[v]; e < naive.offsets[v + 1]; ++e) {
       const int t = naive.targets[e];
-      const int r = reverse(v, t);
+      const int r = reverse[e];
       const bool here = check[e] == kAccepted;
       const bool there = r >= 0 && check[r] == kAccepted;
       const bool keep = use_union ? (here || there) : (here && there);
