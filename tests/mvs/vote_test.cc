@@ -458,5 +458,51 @@ TEST(MultiViewVoter, DepthImagesDecideVisibility) {
   EXPECT_EQ(r.labels, (std::vector<int>{kRHand, kRHand}));
 }
 
+
+TEST(MultiViewVoter, ReusedProjectionsOfTheLastVote) {
+  // Frame 1's vote projects its current points; frame 2's SetPrevious of those
+  // same points may take them instead of projecting again, with the same answer.
+  Rig rig(1, 1);
+  ImageF depth1(kW, kH, 1, 2.0f), depth2(kW, kH, 1, 2.0f);
+  rig.cameras[0].ir = Pinhole();
+  const std::vector<Eigen::Vector3f> p0 = {AtPixel(150, 120, 2.0), AtPixel(170, 120, 2.0)};
+  const std::vector<Eigen::Vector3f> p1 = {AtPixel(151, 120, 2.0), AtPixel(171, 120, 2.3)};
+  const std::vector<Eigen::Vector3f> p2 = {AtPixel(152, 120, 2.0), AtPixel(172, 120, 2.3)};
+  MultiViewVoter voter(ImageOnly());
+  std::vector<VoteCamera> at1 = rig.cameras, at2 = rig.cameras;
+  at1[0].depth_current = &depth1;
+  at2[0].depth_previous = &depth1;
+  at2[0].depth_current = &depth2;
+  voter.SetPrevious(at1, 0, 1, p0, {kTorso, kRHand}, {}, {});
+  const VoteResult r1 = voter.Vote(p1, {});
+  ASSERT_EQ(r1.projections.size(), 1u);
+  EXPECT_TRUE(r1.projections[0].valid);
+  EXPECT_TRUE(r1.projections[0].depth_test);
+  EXPECT_EQ(r1.projections[0].visible, (std::vector<uint8_t>{1, 0}));  // 0.3 m behind
+  rig.chains[0].Push(2, test::TexturedFrame(kW, kH, 0, 0, 7));
+  auto second = [&](const std::vector<CameraProjections>* reuse) {
+    voter.SetPrevious(at2, 1, 2, p1, {kTorso, kRHand}, {}, {}, reuse);
+    return voter.Vote(p2, {});
+  };
+  const VoteResult fresh = second(nullptr);
+  const VoteResult reused = second(&r1.projections);
+  EXPECT_EQ(reused.labels, fresh.labels);
+  EXPECT_EQ(reused.outcome, fresh.outcome);
+  EXPECT_EQ(reused.stats.cameras[0].previous_moved, fresh.stats.cameras[0].previous_moved);
+  EXPECT_EQ(fresh.stats.cameras[0].previous_moved, 1);
+  // The entry is taken when it fits: with every point marked hidden nothing moves.
+  std::vector<CameraProjections> hidden = r1.projections;
+  hidden[0].visible.assign(2, 0);
+  EXPECT_EQ(second(&hidden).stats.cameras[0].previous_moved, 0);
+  // ... and ignored when its visibility came from the z-buffer while a depth
+  // image is there now, or when it is of another point set.
+  hidden[0].depth_test = false;
+  EXPECT_EQ(second(&hidden).stats.cameras[0].previous_moved, 1);
+  hidden[0].depth_test = true;
+  hidden[0].visible.assign(3, 0);
+  hidden[0].points.resize(3);
+  EXPECT_EQ(second(&hidden).stats.cameras[0].previous_moved, 1);
+}
+
 }  // namespace
 }  // namespace mkpose

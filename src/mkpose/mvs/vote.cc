@@ -101,11 +101,9 @@ int PixelGrid::Nearest(const Eigen::Vector2f& q, float radius, float* dist_px) c
 
 namespace {
 
-struct Projection {
-  Eigen::Vector2f uv = Eigen::Vector2f::Zero();
-  float z = 0;
-  bool in_image = false;
-};
+using Projection = ImageProjection;
+
+bool HasDepth(const ImageF* depth) { return depth != nullptr && !depth->empty(); }
 
 // A camera's projection in single precision (the voting's pixel gates are
 // 15 px wide; float is ~1e-4 px from the double CameraModel::Project).
@@ -169,7 +167,7 @@ std::vector<uint8_t> Visible(const std::vector<Eigen::Vector3f>& points,
   auto own = [&](size_t i) {
     return i < own_views.size() && own_views[i] == camera_index;
   };
-  if (depth != nullptr && !depth->empty()) {
+  if (HasDepth(depth)) {
     // z-test against the view's depth image, in the IR camera whose image it is.
     const FloatCamera ir(camera.ir, camera.ir_from_world);
     const float tolerance = static_cast<float>(o.depth_tolerance_m);
@@ -181,8 +179,13 @@ std::vector<uint8_t> Visible(const std::vector<Eigen::Vector3f>& points,
       if (!(uv.x() > -0.5f && uv.y() > -0.5f && uv.x() < depth->width - 0.5f &&
             uv.y() < depth->height - 0.5f))
         continue;  // no evidence
-      const int u = static_cast<int>(std::lround(uv.x())),
-                v = static_cast<int>(std::lround(uv.y()));
+      // lround() for x > -0.5 without the libm call: the fraction x - trunc(x)
+      // is exact in float.
+      auto round = [](float x) {
+        const int i = static_cast<int>(x);
+        return x - static_cast<float>(i) >= 0.5f ? i + 1 : i;
+      };
+      const int u = round(uv.x()), v = round(uv.y());
       const float d = depth->at(u, v);
       // Invalid depth (shadow, edge) is no evidence of an occluder.
       if (d > 0 && d < z - tolerance) visible[i] = 0;
@@ -236,7 +239,8 @@ void MultiViewVoter::SetPrevious(const std::vector<VoteCamera>& cameras,
                                  const std::vector<Eigen::Vector3f>& points,
                                  const std::vector<int>& labels,
                                  const std::vector<int>& views,
-                                 const std::vector<SubjectCapsules>& posture) {
+                                 const std::vector<SubjectCapsules>& posture,
+                                 const std::vector<CameraProjections>* reuse) {
   if (labels.size() != points.size())
     throw std::invalid_argument(
         "MultiViewVoter::SetPrevious: " + std::to_string(labels.size()) + " labels for " +
@@ -261,10 +265,22 @@ void MultiViewVoter::SetPrevious(const std::vector<VoteCamera>& cameras,
           std::to_string(cam.rgb.width) + "x" + std::to_string(cam.rgb.height) +
           " but its flow images are " + std::to_string(chain->width()) + "x" +
           std::to_string(chain->height()));
-    const std::vector<Projection> proj = ProjectAll(points, cam.rgb, cam.rgb_from_world);
-    // All previous points occlude; only labelled visible ones are moved (sec. 2.1).
-    const std::vector<uint8_t> visible = Visible(points, proj, views, static_cast<int>(k),
-                                                 cam, cam.depth_previous, options_);
+    const CameraProjections* again =
+        reuse != nullptr && k < reuse->size() ? &(*reuse)[k] : nullptr;
+    if (again != nullptr &&
+        !(again->valid && again->depth_test == HasDepth(cam.depth_previous) &&
+          again->points.size() == points.size() && again->visible.size() == points.size()))
+      again = nullptr;
+    std::vector<Projection> own_proj;
+    std::vector<uint8_t> own_visible;
+    if (again == nullptr) {
+      own_proj = ProjectAll(points, cam.rgb, cam.rgb_from_world);
+      // All previous points occlude; only labelled visible ones are moved (sec. 2.1).
+      own_visible = Visible(points, own_proj, views, static_cast<int>(k), cam,
+                            cam.depth_previous, options_);
+    }
+    const std::vector<Projection>& proj = again ? again->points : own_proj;
+    const std::vector<uint8_t>& visible = again ? again->visible : own_visible;
     std::vector<Eigen::Vector2f> uv;
     std::vector<int> uv_labels;
     std::vector<float> uv_depths;
@@ -304,16 +320,20 @@ VoteResult MultiViewVoter::Vote(const std::vector<Eigen::Vector3f>& points,
   // votes[i * K + k]: camera k's vote for point i (0: none).
   const size_t K = views_.size();
   std::vector<int> votes(n * K, 0);
+  result.projections.resize(K);
   for (size_t k = 0; k < K; ++k) {
     const View& view = views_[k];
     CameraVoteStats& cs = s.cameras[k];
     cs = view.stats;
     if (!view.stats.has_flow) continue;
-    const std::vector<Projection> proj =
-        ProjectAll(points, view.camera.rgb, view.camera.rgb_from_world);
-    const std::vector<uint8_t> visible =
-        Visible(points, proj, views, static_cast<int>(k), view.camera,
-                view.camera.depth_current, options_);
+    CameraProjections& cp = result.projections[k];
+    cp.valid = true;
+    cp.depth_test = HasDepth(view.camera.depth_current);
+    cp.points = ProjectAll(points, view.camera.rgb, view.camera.rgb_from_world);
+    cp.visible = Visible(points, cp.points, views, static_cast<int>(k), view.camera,
+                         view.camera.depth_current, options_);
+    const std::vector<Projection>& proj = cp.points;
+    const std::vector<uint8_t>& visible = cp.visible;
     const float gate = static_cast<float>(view.stats.gate_px);
     const float max_dz = static_cast<float>(options_.max_depth_difference_m);
     for (size_t i = 0; i < n; ++i) {

@@ -124,10 +124,28 @@ struct VoteStats {
   std::vector<CameraVoteStats> cameras;
 };
 
+// A point's projection into a camera's RGB image.
+struct ImageProjection {
+  Eigen::Vector2f uv = Eigen::Vector2f::Zero();
+  float z = 0;            // depth in the camera, m
+  bool in_image = false;  // false too behind the camera
+};
+
+// One camera's projections of a point set and the visibility test's answer.
+struct CameraProjections {
+  bool valid = false;       // computed (the camera had flow)
+  bool depth_test = false;  // visibility from a depth image, else the z-buffer
+  std::vector<ImageProjection> points;
+  std::vector<uint8_t> visible;
+};
+
 struct VoteResult {
   std::vector<int> labels;  // LabelOf(subject, segment) per current point, 0 unlabelled
   std::vector<VoteOutcome> outcome;
   VoteStats stats;
+  // Per camera: the current points' projections and visibility, which the
+  // next frame set's SetPrevious() may reuse (these points are its previous).
+  std::vector<CameraProjections> projections;
 };
 
 // Nearest of a set of image points within a radius, on a uniform grid. Ties in
@@ -210,10 +228,17 @@ class MultiViewVoter {
   // posture for the 3D tie-break and fallback. Labelled points are projected
   // into each camera and moved along its chain to `current_frame`; a camera
   // whose chain does not hold both frames has no flow and does not vote.
+  // `reuse` (optional): VoteResult::projections of the Vote() that had these
+  // same points and views as its current points, with these cameras, one frame
+  // set earlier. A camera's entry is used when it is valid and its visibility
+  // came from a depth image exactly when `depth_previous` is set now (the
+  // caller passes as depth_previous the depth_current of that Vote()); the
+  // answer is the same as without it.
   void SetPrevious(const std::vector<VoteCamera>& cameras, int64_t previous_frame,
                    int64_t current_frame, const std::vector<Eigen::Vector3f>& points,
                    const std::vector<int>& labels, const std::vector<int>& views,
-                   const std::vector<SubjectCapsules>& posture);
+                   const std::vector<SubjectCapsules>& posture,
+                   const std::vector<CameraProjections>* reuse = nullptr);
 
   // Labels the current blob's points (views: the Kinect each came from, -1 or
   // empty: unknown). Call once per frame set with all blobs' points together

@@ -134,6 +134,9 @@ struct FrameProcessor::Impl {
     // What the MVS labelled these points when they were the current blob
     // (empty: no vote then); mvs.label.previous_votes.
     std::vector<int> mvs_labels;
+    // The MVS's projections of these points into each camera then (empty: no
+    // vote), reused by the next vote: the same points in the same cameras.
+    std::vector<CameraProjections> projections;
   };
   std::map<int, Previous> previous;
   std::vector<ImageF> previous_depth;  // per view, for the voter's visibility test
@@ -413,6 +416,7 @@ void FrameProcessor::Impl::ProcessCloud(const Cloud& cloud, const FrameSet* set,
     const Graph* graph = &naive;
     Graph refined;
     std::vector<int> mvs_labels;
+    std::vector<CameraProjections> projections;
     Previous& prev = previous[part.track];
     if (!cameras.empty()) {
       // sec. 2.1: label the previous blob with the previous posture, vote on
@@ -425,8 +429,9 @@ void FrameProcessor::Impl::ProcessCloud(const Cloud& cloud, const FrameSet* set,
         out->stage_ms[kStageLabel] += clock.ElapsedMs();
         clock.Restart();
         voter.SetPrevious(cameras, prev.frame, set->index, prev.points, prev_labels, prev.views,
-                          posture);
+                          posture, &prev.projections);
         VoteResult vote = voter.Vote(points, views);
+        projections = std::move(vote.projections);
         out->stage_ms[kStageVote] += clock.ElapsedMs();
         clock.Restart();
         RefineStats stats;
@@ -478,6 +483,7 @@ void FrameProcessor::Impl::ProcessCloud(const Cloud& cloud, const FrameSet* set,
       prev.views = views;
       prev.capsules = so.capsules;
       prev.mvs_labels = mvs_labels;
+      prev.projections = std::move(projections);
     }
     if (keep) {
       so.points = points;
