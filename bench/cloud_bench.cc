@@ -62,10 +62,13 @@ MultiViewForeground WarmStage(const ForegroundOptions& o) {
   return fg;
 }
 
+// Arg: BackgroundOptions::vector_pass (1 the default, 0 the per-pixel reference).
 void BM_Background(benchmark::State& state) {
   Fixture& d = Data();
   std::vector<MinimumBackground> models;
-  for (const auto& k : d.rig) models.emplace_back(BackgroundOptions(), k);
+  BackgroundOptions options;
+  options.vector_pass = state.range(0) == 1;
+  for (const auto& k : d.rig) models.emplace_back(options, k);
   ImageU8 mask;
   for (int f = 0; f < kWarmup; ++f)
     for (size_t k = 0; k < models.size(); ++k) models[k].Apply(d.frames[f][k], &mask);
@@ -76,8 +79,11 @@ void BM_Background(benchmark::State& state) {
     benchmark::DoNotOptimize(mask.data.data());
   }
   state.counters["pixels"] = 4.0 * 640 * 480;
+  int64_t vector_pixels = 0;
+  for (const auto& m : models) vector_pixels += m.last_vector_pixels();
+  state.counters["vector_pixels"] = static_cast<double>(vector_pixels);
 }
-BENCHMARK(BM_Background)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Background)->ArgName("vector_pass")->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
 
 void BM_Foreground(benchmark::State& state) {
   ForegroundOptions o;

@@ -243,6 +243,58 @@ TEST(MinimumBackground, StillSubjectFoundAgainAfterAnOcclusion) {
   EXPECT_GE(after.recall(), 0.95);
 }
 
+// The four-at-a-time pass gives the per-pixel pass's masks, statuses and
+// background bit for bit: a walking subject, and pixels put exactly on (and
+// one float step past) the margins that the two tests of "at the background"
+// use, where a rounding difference would show.
+TEST(MinimumBackground, VectorPassIsThePixelPass) {
+  const auto rig = MakeTestRig(320, 240);
+  std::mt19937 rng(6);
+  BackgroundOptions scalar_options;
+  scalar_options.vector_pass = false;
+  MinimumBackground vec(BackgroundOptions(), rig[2]), ref(scalar_options, rig[2]);
+  const BackgroundOptions& o = ref.options();
+  const float k_margin = static_cast<float>(o.margin_sigmas * o.noise_coeff);
+  const float min_margin = static_cast<float>(o.min_margin_m);
+  ImageF depth;
+  ImageU8 labels, mv, mr;
+  int64_t vector_pixels = 0, edge_pixels = 0;
+  for (int f = 0; f < 140; ++f) {
+    RenderView(MakeScenario("walk", f), rig[2], {}, &rng, &depth, &labels);
+    if (f >= 70) {
+      const ImageF bg = ref.BackgroundDepth();
+      // Every third block of four pixels, all four on one edge.
+      for (size_t i = 0; i + 4 <= depth.data.size(); i += 12) {
+        const int type = static_cast<int>((i / 12 + f) % 6);
+        for (size_t j = i; j < i + 4; ++j) {
+          const float b = bg.data[j];
+          if (!(b > 0) || labels.data[j] != 0) continue;
+          const float m = std::max(min_margin, k_margin * b * b);
+          const float edges[6] = {b + m, b - m, std::nextafter(b + m, 10.f),
+                                  std::nextafter(b - m, 0.f), b + (b - (b - m)),
+                                  b - ((b + m) - b)};
+          depth.data[j] = edges[type];
+          ++edge_pixels;
+        }
+      }
+    }
+    vec.Apply(depth, &mv);
+    ref.Apply(depth, &mr);
+    ASSERT_EQ(mv.data, mr.data) << "mask, frame " << f;
+    ASSERT_EQ(vec.last_status(), ref.last_status()) << "status, frame " << f;
+    ASSERT_EQ(vec.BackgroundDepth().data, ref.BackgroundDepth().data) << "frame " << f;
+    EXPECT_EQ(ref.last_vector_pixels(), 0);
+    // The mean's cap (64 samples) settles a pixel.
+    if (f >= 64) vector_pixels += vec.last_vector_pixels();
+  }
+  std::printf("pixels taken four at a time: %.1f%% of the frames after 64\n",
+              100.0 * vector_pixels / (76.0 * 320 * 240));
+  // Settled walls and floor go four at a time where a block has no edge pixel
+  // (36% of this rig's pixels before the edges are put in, 20% after).
+  EXPECT_GT(vector_pixels, 76 * 320 * 240 / 6);
+  EXPECT_GT(edge_pixels, 10000);
+}
+
 TEST(MinimumBackground, PrecisionRecallTposeFromFirstFrame) {
   ExpectPrecisionRecall("tpose", 60);
 }

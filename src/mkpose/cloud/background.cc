@@ -1,7 +1,10 @@
 #include "mkpose/cloud/background.h"
 
+#include <emmintrin.h>  // SSE2, part of x86-64
+
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <string>
 
 #include "mkpose/util/check.h"
@@ -46,6 +49,9 @@ void BackgroundOptions::Register(OptionRegistry* r, const std::string& prefix) {
   r->Add(prefix + ".scene_frames", &scene_frames,
          "frame sets out of the foreground at an in-cell background before it is "
          "scene and never grown into (0: off)");
+  r->Add(prefix + ".vector_pass", &vector_pass,
+         "settled pixels at their background four at a time (SSE2, same answer); "
+         "false: one by one, the reference");
 }
 
 bool BackgroundOptions::Check(std::string* why) const {
@@ -74,7 +80,9 @@ MinimumBackground::MinimumBackground(const BackgroundOptions& options,
   width_ = projector_.width();
   height_ = projector_.height();
   const size_t n = static_cast<size_t>(width_) * height_;
+  bg_m_.assign(n, 0.f);
   state_.assign(n, PixelState());
+  settled_.assign(n, 0);
   status_.assign(n, 0);
   still_.assign(n, 0);
   next_still_.assign(n, 0);
@@ -91,13 +99,21 @@ void MinimumBackground::CheckSize(const ImageF& depth_m) const {
                                         std::to_string(height_) + "x1");
 }
 
+void MinimumBackground::Settle(int i) const {
+  const PixelState& s = state_[i];
+  const int scene_frames = options_.scene_frames > 0 ? options_.scene_frames : 256;
+  const_cast<uint8_t&>(settled_[i]) =
+      s.bg_n == kMaxMeanSamples && (s.structural || s.scene_n >= scene_frames);
+}
+
 void MinimumBackground::UpdatePixel(int i, float d, float margin, PixelState* s) const {
-  const float bg = s->bg_m;
+  float* bg_m = const_cast<float*>(bg_m_.data()) + i;
+  const float bg = *bg_m;
   const WorkCell& cell = options_.cell;
   if (bg == 0.f) {
     // The first depth seen is the background until a farther one is stable:
     // a provisional background that may be the subject (see the header).
-    s->bg_m = d;
+    *bg_m = d;
     s->bg_n = 1;
     s->scene_n = 0;
     s->structural = !cell.Contains(projector_.WorldPoint(i, d));
@@ -105,7 +121,7 @@ void MinimumBackground::UpdatePixel(int i, float d, float margin, PixelState* s)
     // Supports the background: refine its mean.
     const int m = std::min<int>(s->bg_n + 1, kMaxMeanSamples);
     s->bg_n = static_cast<uint8_t>(m);
-    s->bg_m = bg + (d - bg) * inv_count_[m];
+    *bg_m = bg + (d - bg) * inv_count_[m];
   } else if (d > bg + margin) {
     // Farther than the background: a candidate until seen `stable` times.
     const float k_margin =
@@ -123,7 +139,7 @@ void MinimumBackground::UpdatePixel(int i, float d, float margin, PixelState* s)
     }
     s->cand_m = cand;
     if (s->cand_n >= options_.stable_frames) {
-      s->bg_m = cand;
+      *bg_m = cand;
       s->bg_n = static_cast<uint8_t>(std::min<int>(s->cand_n, kMaxMeanSamples));
       s->scene_n = 0;  // a new background: no evidence yet of what it is
       s->cand_m = 0.f;
@@ -132,6 +148,7 @@ void MinimumBackground::UpdatePixel(int i, float d, float margin, PixelState* s)
     }
   }
   // Nearer than the background: foreground, the model does not move.
+  Settle(i);
 }
 
 template <bool kClassify, bool kUpdate>
@@ -150,11 +167,13 @@ void MinimumBackground::Pass(const ImageF& depth_m, ImageU8* mask) const {
     std::fill(status_.begin(), status_.end(), 0);
     candidates_.clear();
   }
-  for (int i = 0; i < n; ++i) {
+  float* bg_m = const_cast<float*>(bg_m_.data());
+  const uint8_t* settled = settled_.data();
+  auto pixel = [&](int i) {
     const float d = depth[i];
-    if (!(d > 0.f)) continue;  // invalid: no evidence either way
+    if (!(d > 0.f)) return;  // invalid: no evidence either way
     PixelState& s = state[i];
-    const float bg = s.bg_m;
+    const float bg = bg_m[i];
     const float margin = std::max(min_margin, k_margin * bg * bg);
     if (kClassify) {
       // Nearer than the background (or none seen yet), or at or beyond a
@@ -174,7 +193,45 @@ void MinimumBackground::Pass(const ImageF& depth_m, ImageU8* mask) const {
       }
     }
     if (kUpdate) UpdatePixel(i, d, margin, &s);
+  };
+  // Four settled pixels at their background (or invalid): no candidate, and
+  // the update is the capped running mean, the same float operations as
+  // UpdatePixel's in SSE2 lanes. The rest go one by one.
+  const __m128 v_zero = _mm_setzero_ps();
+  const __m128 v_k = _mm_set1_ps(k_margin), v_min = _mm_set1_ps(min_margin);
+  const __m128 v_abs = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+  const __m128 v_inv = _mm_set1_ps(inv_count_[kMaxMeanSamples]);
+  int i = 0;
+  vector_pixels_ = 0;
+  for (; options_.vector_pass && i + 4 <= n; i += 4) {
+    uint32_t four;
+    std::memcpy(&four, settled + i, 4);
+    if (four == 0x01010101u) {
+      const __m128 d = _mm_loadu_ps(depth + i);
+      const __m128 bg = _mm_loadu_ps(bg_m + i);
+      const __m128 margin = _mm_max_ps(_mm_mul_ps(_mm_mul_ps(v_k, bg), bg), v_min);
+      const __m128 diff = _mm_sub_ps(d, bg);
+      const __m128 valid = _mm_cmpgt_ps(d, v_zero);
+      // At the background as the classification sees it (neither nearer nor
+      // beyond) and as UpdatePixel() does (|d - bg| <= margin).
+      const __m128 at = _mm_and_ps(
+          _mm_cmple_ps(_mm_and_ps(diff, v_abs), margin),
+          _mm_and_ps(_mm_cmpge_ps(d, _mm_sub_ps(bg, margin)),
+                     _mm_cmple_ps(d, _mm_add_ps(bg, margin))));
+      // Every lane invalid or at its background.
+      if (_mm_movemask_ps(_mm_or_ps(at, _mm_andnot_ps(valid, v_abs))) == 0xF) {
+        if (kUpdate) {
+          const __m128 mean = _mm_add_ps(bg, _mm_mul_ps(diff, v_inv));
+          _mm_storeu_ps(bg_m + i,
+                        _mm_or_ps(_mm_and_ps(valid, mean), _mm_andnot_ps(valid, bg)));
+        }
+        vector_pixels_ += 4;
+        continue;
+      }
+    }
+    for (int j = i; j < i + 4; ++j) pixel(j);
   }
+  for (; i < n; ++i) pixel(i);
   if (kClassify) Grow(depth_m, mask);
 }
 
@@ -316,6 +373,7 @@ void MinimumBackground::Apply(const ImageF& depth_m, ImageU8* mask) {
       PixelState& s = state_[i];
       s.scene_n =
           (still_[i] & kWasFg) ? 0 : static_cast<uint8_t>(std::min(s.scene_n + 1, 255));
+      Settle(i);
     }
   }
   Pass<true, true>(depth_m, mask);
@@ -358,7 +416,7 @@ void MinimumBackground::Apply(const ImageF& depth_m, ImageU8* mask) {
 
 ImageF MinimumBackground::BackgroundDepth() const {
   ImageF out(width_, height_, 1, 0.f);
-  for (size_t i = 0; i < state_.size(); ++i) out.data[i] = state_[i].bg_m;
+  out.data = bg_m_;
   return out;
 }
 

@@ -116,6 +116,9 @@ struct BackgroundOptions {
   // again (0.5 s at 30 Hz: the still subject is joined to its seeds sooner;
   // 0 disables). Up to 255.
   int scene_frames = 15;
+  // Settled pixels at their background four at a time (SSE2; the same answer
+  // bit for bit); false: every pixel alone, the reference.
+  bool vector_pass = true;
   void Register(OptionRegistry* r, const std::string& prefix);
   bool Check(std::string* why) const;
 };
@@ -164,6 +167,8 @@ class MinimumBackground {
   // none seen yet), 3 at an in-cell background not known to be scene, 0 none
   // of those (at a structural or scene background) or outside the cell.
   const std::vector<uint8_t>& last_status() const { return status_; }
+  // Pixels the last pass took four at a time (BackgroundOptions::vector_pass).
+  int64_t last_vector_pixels() const { return vector_pixels_; }
   const BackgroundOptions& options() const { return options_; }
   const ViewProjector& projector() const { return projector_; }
 
@@ -179,9 +184,10 @@ class MinimumBackground {
   ViewProjector projector_;
   int width_ = 0, height_ = 0;
   int frames_ = 0;
-  // Per pixel state, one struct per pixel (one memory stream per pass).
+  // Per pixel state: the background depth in an array of its own (the pass
+  // reads it four pixels at a time), the rest one struct per pixel.
+  std::vector<float> bg_m_;  // background depth, 0 = none yet
   struct PixelState {
-    float bg_m = 0;          // background depth, 0 = none yet
     float cand_m = 0;        // farther candidate depth, 0 = none
     uint8_t bg_n = 0;        // samples averaged into bg_m (capped at 64)
     uint8_t cand_n = 0;      // times the candidate was seen
@@ -191,6 +197,11 @@ class MinimumBackground {
     uint8_t scene_n = 0;
   };
   std::vector<PixelState> state_;
+  // 1 where a depth at the background can be nothing but background (bg_n
+  // at its cap and the background structural or scene): the pass then only
+  // refines the mean, four pixels at a time. Derived from state_ by Settle().
+  std::vector<uint8_t> settled_;
+  void Settle(int i) const;
   void UpdatePixel(int i, float d, float margin, PixelState* s) const;
   std::vector<float> inv_count_;  // 1 / n for the running means
   // Scratch of one pass (mutable: Foreground() is const): 1 clearly nearer,
@@ -199,7 +210,8 @@ class MinimumBackground {
   mutable std::vector<uint8_t> status_;
   mutable std::vector<int32_t> candidates_;
   mutable std::vector<int32_t> queue_;
-  mutable int nearer_seeds_ = 0;  // clearly-nearer seeds of the last pass
+  mutable int nearer_seeds_ = 0;
+  mutable int64_t vector_pixels_ = 0;  // clearly-nearer seeds of the last pass
   // Per pixel flags of the last frame set (still_): foreground, and
   // foreground while at an in-cell background (kept while the pixel is hidden
   // by a nearer surface or invalid); those of the frame set
