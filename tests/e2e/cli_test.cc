@@ -99,5 +99,47 @@ TEST(RunCli, UntilStopsAfterTheStage) {
   }
 }
 
+// Each later stop point: the stages before it ran (their counts are there, in
+// every frame set past the background's start-up), the ones after did not.
+// --threads 2 so the stages run ahead on the preparing thread are covered.
+TEST(RunCli, UntilVoxelClusterBlobs) {
+  const fs::path seq = SyntheticSequence("tpose", 1.0);
+  struct Stop {
+    const char* stage;
+    bool cloud, clusters, humans;
+  };
+  for (const Stop& stop : {Stop{"voxel", true, false, false}, Stop{"cluster", true, true, false},
+                           Stop{"blobs", true, true, true}}) {
+    const fs::path out = Scratch(std::string("until_") + stop.stage);
+    std::string text;
+    ASSERT_EQ(RunMkpose("run " + seq.string() + " --out " + out.string() +
+                            " --quiet --threads 2 --until " + stop.stage,
+                        &text),
+              0)
+        << text;
+    const auto rows = ReadCsv(out / "frames.csv");
+    ASSERT_GT(rows.size(), 20u);
+    const int cloud = Column(rows[0], "cloud_points"), clusters = Column(rows[0], "clusters"),
+              humans = Column(rows[0], "humans"), joints = Column(rows[0], "err_Head");
+    int with_cloud = 0, with_clusters = 0, with_humans = 0;
+    for (size_t r = 1; r < rows.size(); ++r) {
+      with_cloud += rows[r][cloud] != "0";
+      with_clusters += rows[r][clusters] != "0";
+      with_humans += rows[r][humans] != "0";
+      EXPECT_EQ(rows[r][joints], "") << stop.stage << " row " << r;  // no posture
+    }
+    const int n = static_cast<int>(rows.size()) - 1;
+    EXPECT_EQ(with_cloud > n / 2, stop.cloud) << stop.stage;
+    EXPECT_EQ(with_clusters > n / 2, stop.clusters) << stop.stage;
+    EXPECT_EQ(with_humans > n / 2, stop.humans) << stop.stage;
+    if (!stop.clusters) {
+      EXPECT_EQ(with_clusters, 0) << stop.stage;
+    }
+    if (!stop.humans) {
+      EXPECT_EQ(with_humans, 0) << stop.stage;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace mkpose::testing

@@ -161,8 +161,11 @@ struct FrameProcessor::Impl {
     previous_depth.resize(calibrations.size());
   }
 
-  // From the voxel grid on: shared by raw and foreground-only sequences.
-  void ProcessCloud(const Cloud& cloud, const FrameSet* set,
+  // The voxel grid and the clustering (no state across frame sets: Prepare
+  // runs them, ahead of the feedback loop); false when --until stops there.
+  bool Downsample(const Cloud& cloud, Cloud* down, Clusters* clusters, FrameOutput* out);
+  // From the blob tracker on: shared by raw and foreground-only sequences.
+  void ProcessBlobs(const Cloud& down, const Clusters& clusters, const FrameSet* set,
                     const std::vector<ImageF>* depths, const std::vector<FlowChain>* flow_chains,
                     bool keep, FrameOutput* out);
 };
@@ -179,8 +182,10 @@ struct PreparedFrame {
   FrameOutput out;  // counts and the per-view stages' times so far
   std::vector<ImageF> depths;
   Cloud cloud;
+  Cloud down;  // the voxel grid's cloud and its clusters
+  Clusters clusters;
   std::vector<FlowChain> flows;  // snapshots of every view's chain after this frame set
-  bool stopped = false;          // --until stopped before the voxel grid
+  bool stopped = false;          // --until stopped before the blob tracker
   double prepare_ms = 0;
 };
 
@@ -265,6 +270,7 @@ PreparedFramePtr FrameProcessor::Prepare(FrameSet set, int threads) {
     for (auto& f : m.flows) p->flows.push_back(f.Snapshot());
     out.stage_ms[kStageFlow] = clock.ElapsedMs();
   }
+  if (!m.Downsample(p->cloud, &p->down, &p->clusters, &out)) return finish();
   p->prepare_ms = total.ElapsedMs();
   return p;
 }
@@ -275,7 +281,7 @@ FrameOutput FrameProcessor::Finish(PreparedFrame& prepared, bool keep_details) {
   Stopwatch total;
   FrameOutput out = std::move(p->out);
   if (!p->stopped) {
-    m.ProcessCloud(p->cloud, &p->set, &p->depths, &p->flows, keep_details, &out);
+    m.ProcessBlobs(p->down, p->clusters, &p->set, &p->depths, &p->flows, keep_details, &out);
     if (m.mvs_on) {
       for (size_t k = 0; k < p->depths.size(); ++k)
         if (!p->depths[k].empty()) m.previous_depth[k] = std::move(p->depths[k]);
@@ -307,30 +313,35 @@ FrameOutput FrameProcessor::ProcessForeground(int index, double host_time,
     out.total_ms = total.ElapsedMs();
     return out;
   }
-  m.ProcessCloud(cloud, nullptr, nullptr, nullptr, keep_details, &out);
+  Cloud down;
+  Clusters clusters;
+  if (m.Downsample(cloud, &down, &clusters, &out))
+    m.ProcessBlobs(down, clusters, nullptr, nullptr, nullptr, keep_details, &out);
   out.total_ms = total.ElapsedMs();
   return out;
 }
 
-void FrameProcessor::Impl::ProcessCloud(const Cloud& cloud, const FrameSet* set,
+bool FrameProcessor::Impl::Downsample(const Cloud& cloud, Cloud* down, Clusters* clusters,
+                                      FrameOutput* out) {
+  Stopwatch clock;
+  voxel.Filter(cloud, down);
+  out->cloud_points = static_cast<int64_t>(down->size());
+  out->stage_ms[kStageVoxel] = clock.ElapsedMs();
+  if (until == kUntilVoxel) return false;
+
+  clock.Restart();
+  clusterer.Extract(down->xyz, clusters);
+  out->clusters = static_cast<int>(clusters->size());
+  out->stage_ms[kStageCluster] = clock.ElapsedMs();
+  return until != kUntilCluster;
+}
+
+void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clusters,
+                                        const FrameSet* set,
                                         const std::vector<ImageF>* depths,
                                         const std::vector<FlowChain>* flow_chains, bool keep,
                                         FrameOutput* out) {
   Stopwatch clock;
-  Cloud down;
-  voxel.Filter(cloud, &down);
-  out->cloud_points = static_cast<int64_t>(down.size());
-  out->stage_ms[kStageVoxel] = clock.ElapsedMs();
-  if (until == kUntilVoxel) return;
-
-  clock.Restart();
-  Clusters clusters;
-  clusterer.Extract(down.xyz, &clusters);
-  out->clusters = static_cast<int>(clusters.size());
-  out->stage_ms[kStageCluster] = clock.ElapsedMs();
-  if (until == kUntilCluster) return;
-
-  clock.Restart();
   const std::vector<TrackedBlob>& blobs = blob_tracker.Update(down.xyz, clusters);
   // One posture per human track; a merged blob (people in contact) is split
   // into its tracks' parts.
