@@ -81,6 +81,7 @@ MinimumBackground::MinimumBackground(const BackgroundOptions& options,
   height_ = projector_.height();
   const size_t n = static_cast<size_t>(width_) * height_;
   bg_m_.assign(n, 0.f);
+  bg_n_.assign(n, 0);
   state_.assign(n, PixelState());
   settled_.assign(n, 0);
   status_.assign(n, 0);
@@ -103,24 +104,25 @@ void MinimumBackground::Settle(int i) const {
   const PixelState& s = state_[i];
   const int scene_frames = options_.scene_frames > 0 ? options_.scene_frames : 256;
   const_cast<uint8_t&>(settled_[i]) =
-      s.bg_n == kMaxMeanSamples && (s.structural || s.scene_n >= scene_frames);
+      bg_n_[i] > 0 && (s.structural || s.scene_n >= scene_frames);
 }
 
 void MinimumBackground::UpdatePixel(int i, float d, float margin, PixelState* s) const {
   float* bg_m = const_cast<float*>(bg_m_.data()) + i;
+  uint8_t* bg_n = const_cast<uint8_t*>(bg_n_.data()) + i;
   const float bg = *bg_m;
   const WorkCell& cell = options_.cell;
   if (bg == 0.f) {
     // The first depth seen is the background until a farther one is stable:
     // a provisional background that may be the subject (see the header).
     *bg_m = d;
-    s->bg_n = 1;
+    *bg_n = 1;
     s->scene_n = 0;
     s->structural = !cell.Contains(projector_.WorldPoint(i, d));
   } else if (std::abs(d - bg) <= margin) {
     // Supports the background: refine its mean.
-    const int m = std::min<int>(s->bg_n + 1, kMaxMeanSamples);
-    s->bg_n = static_cast<uint8_t>(m);
+    const int m = std::min<int>(*bg_n + 1, kMaxMeanSamples);
+    *bg_n = static_cast<uint8_t>(m);
     *bg_m = bg + (d - bg) * inv_count_[m];
   } else if (d > bg + margin) {
     // Farther than the background: a candidate until seen `stable` times.
@@ -140,7 +142,7 @@ void MinimumBackground::UpdatePixel(int i, float d, float margin, PixelState* s)
     s->cand_m = cand;
     if (s->cand_n >= options_.stable_frames) {
       *bg_m = cand;
-      s->bg_n = static_cast<uint8_t>(std::min<int>(s->cand_n, kMaxMeanSamples));
+      *bg_n = static_cast<uint8_t>(std::min<int>(s->cand_n, kMaxMeanSamples));
       s->scene_n = 0;  // a new background: no evidence yet of what it is
       s->cand_m = 0.f;
       s->cand_n = 0;
@@ -195,12 +197,15 @@ void MinimumBackground::Pass(const ImageF& depth_m, ImageU8* mask) const {
     if (kUpdate) UpdatePixel(i, d, margin, &s);
   };
   // Four settled pixels at their background (or invalid): no candidate, and
-  // the update is the capped running mean, the same float operations as
-  // UpdatePixel's in SSE2 lanes. The rest go one by one.
-  const __m128 v_zero = _mm_setzero_ps();
+  // the update is the running mean, the same float operations as
+  // UpdatePixel's in SSE2 lanes (1 / m by division is the table's 1.f / m).
+  // The rest go one by one.
+  uint8_t* bg_n = const_cast<uint8_t*>(bg_n_.data());
+  const __m128 v_zero = _mm_setzero_ps(), v_one = _mm_set1_ps(1.f);
   const __m128 v_k = _mm_set1_ps(k_margin), v_min = _mm_set1_ps(min_margin);
   const __m128 v_abs = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
-  const __m128 v_inv = _mm_set1_ps(inv_count_[kMaxMeanSamples]);
+  const __m128i v_cap = _mm_set1_epi8(static_cast<char>(kMaxMeanSamples));
+  const __m128i v_one8 = _mm_set1_epi8(1);
   int i = 0;
   vector_pixels_ = 0;
   for (; options_.vector_pass && i + 4 <= n; i += 4) {
@@ -221,7 +226,20 @@ void MinimumBackground::Pass(const ImageF& depth_m, ImageU8* mask) const {
       // Every lane invalid or at its background.
       if (_mm_movemask_ps(_mm_or_ps(at, _mm_andnot_ps(valid, v_abs))) == 0xF) {
         if (kUpdate) {
-          const __m128 mean = _mm_add_ps(bg, _mm_mul_ps(diff, v_inv));
+          uint32_t counts;
+          std::memcpy(&counts, bg_n + i, 4);
+          // m = min(n + 1, 64) per lane, and n itself where the depth is invalid.
+          const __m128i n8 = _mm_cvtsi32_si128(static_cast<int>(counts));
+          const __m128i m8 = _mm_min_epu8(_mm_adds_epu8(n8, v_one8), v_cap);
+          const __m128i valid16 = _mm_packs_epi32(_mm_castps_si128(valid), _mm_setzero_si128());
+          const __m128i valid8 = _mm_packs_epi16(valid16, _mm_setzero_si128());
+          const __m128i next8 =
+              _mm_or_si128(_mm_and_si128(valid8, m8), _mm_andnot_si128(valid8, n8));
+          const uint32_t next = static_cast<uint32_t>(_mm_cvtsi128_si32(next8));
+          std::memcpy(bg_n + i, &next, 4);
+          const __m128i m16 = _mm_unpacklo_epi8(m8, _mm_setzero_si128());
+          const __m128 m = _mm_cvtepi32_ps(_mm_unpacklo_epi16(m16, _mm_setzero_si128()));
+          const __m128 mean = _mm_add_ps(bg, _mm_mul_ps(diff, _mm_div_ps(v_one, m)));
           _mm_storeu_ps(bg_m + i,
                         _mm_or_ps(_mm_and_ps(valid, mean), _mm_andnot_ps(valid, bg)));
         }

@@ -184,12 +184,13 @@ class MinimumBackground {
   ViewProjector projector_;
   int width_ = 0, height_ = 0;
   int frames_ = 0;
-  // Per pixel state: the background depth in an array of its own (the pass
-  // reads it four pixels at a time), the rest one struct per pixel.
-  std::vector<float> bg_m_;  // background depth, 0 = none yet
+  // Per pixel state: the background depth and its sample count in arrays of
+  // their own (the pass reads them four pixels at a time), the rest one
+  // struct per pixel.
+  std::vector<float> bg_m_;    // background depth, 0 = none yet
+  std::vector<uint8_t> bg_n_;  // samples averaged into bg_m_ (capped at 64)
   struct PixelState {
     float cand_m = 0;        // farther candidate depth, 0 = none
-    uint8_t bg_n = 0;        // samples averaged into bg_m (capped at 64)
     uint8_t cand_n = 0;      // times the candidate was seen
     uint8_t structural = 0;  // 1: the background point lies outside the cell
     // Frame sets seen at this (in-cell) background and out of the foreground
@@ -197,9 +198,9 @@ class MinimumBackground {
     uint8_t scene_n = 0;
   };
   std::vector<PixelState> state_;
-  // 1 where a depth at the background can be nothing but background (bg_n
-  // at its cap and the background structural or scene): the pass then only
-  // refines the mean, four pixels at a time. Derived from state_ by Settle().
+  // 1 where a depth at the background can be nothing but background (a
+  // background, structural or scene): the pass then only refines the mean,
+  // four pixels at a time. Derived from the state by Settle().
   std::vector<uint8_t> settled_;
   void Settle(int i) const;
   void UpdatePixel(int i, float d, float margin, PixelState* s) const;
