@@ -80,13 +80,79 @@ void RadiusNeighbours::Find(int i, std::vector<int>* out) const {
   std::sort(out->begin() + first, out->end());
 }
 
+void RadiusNeighbours::FindAll(std::vector<int>* offsets, std::vector<int>* targets,
+                               std::vector<float>* weights) const {
+  const int n = static_cast<int>(points_.size());
+  offsets->assign(n + 1, 0);
+  targets->clear();
+  weights->clear();
+  if (n == 0) return;
+  const float r2 = radius_ * radius_;
+  // Pass 1: each vertex's neighbours in the order the cells hold them (rows
+  // unsorted), found branch-free: every candidate is written and the end moves
+  // on only for a neighbour. The squared distance is the one Find() tests and
+  // its root the weight BuildNaiveGraph stores: sqrt of the same float is norm().
+  std::vector<int> row_offsets(n + 1, 0);
+  std::vector<int> row_targets;
+  std::vector<float> row_weights;
+  row_targets.reserve(static_cast<size_t>(n) * 20);
+  row_weights.reserve(static_cast<size_t>(n) * 20);
+  std::vector<int> cand;
+  std::vector<float> cand_d2;
+  int cx, cy, cz;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3f p = points_[i];
+    Cell(p, &cx, &cy, &cz);
+    const int x0 = std::max(0, cx - 1), x1 = std::min(nx_ - 1, cx + 1);
+    size_t m = 0;
+    for (int z = std::max(0, cz - 1); z <= std::min(nz_ - 1, cz + 1); ++z)
+      for (int y = std::max(0, cy - 1); y <= std::min(ny_ - 1, cy + 1); ++y) {
+        const int row = (z * ny_ + y) * nx_;
+        const int begin = cell_start_[row + x0], end = cell_start_[row + x1 + 1];
+        if (cand.size() < m + (end - begin)) {
+          cand.resize(2 * (m + (end - begin)));
+          cand_d2.resize(cand.size());
+        }
+        for (int k = begin; k < end; ++k) {
+          const float d2 = (sorted_points_[k] - p).squaredNorm();
+          const int j = sorted_[k];
+          cand[m] = j;
+          cand_d2[m] = d2;
+          m += (d2 <= r2) & (j != i);
+        }
+      }
+    for (size_t a = 0; a < m; ++a) {
+      row_targets.push_back(cand[a]);
+      row_weights.push_back(std::sqrt(cand_d2[a]));
+    }
+    row_offsets[i + 1] = static_cast<int>(row_targets.size());
+  }
+  // Pass 2: the transpose, filled by rows in ascending order, has every row
+  // sorted by target; the relation is symmetric (|p_j - p_i| is bit-identical
+  // to |p_i - p_j| in IEEE arithmetic), so the transpose is the graph itself,
+  // with the same offsets and each weight computed from its reversed pair.
+  *offsets = row_offsets;
+  targets->resize(row_targets.size());
+  weights->resize(row_targets.size());
+  std::vector<int> fill(row_offsets.begin(), row_offsets.end() - 1);
+  for (int v = 0; v < n; ++v)
+    for (int k = row_offsets[v]; k < row_offsets[v + 1]; ++k) {
+      const int at = fill[row_targets[k]]++;
+      (*targets)[at] = v;
+      (*weights)[at] = row_weights[k];
+    }
+}
+
 Graph BuildNaiveGraph(const std::vector<Eigen::Vector3f>& points,
                       const GraphOptions& options) {
   Graph g;
   g.num_vertices = static_cast<int>(points.size());
-  g.offsets.assign(points.size() + 1, 0);
   RadiusNeighbours neighbours(points, options.search_radius_m);
-  // ~13 neighbours per point at the default radius and voxel size.
+  if (options.max_neighbours == 0) {
+    neighbours.FindAll(&g.offsets, &g.targets, &g.weights);
+    return g;
+  }
+  g.offsets.assign(points.size() + 1, 0);
   g.targets.reserve(points.size() * 16);
   g.weights.reserve(points.size() * 16);
   std::vector<int> found;
@@ -94,8 +160,7 @@ Graph BuildNaiveGraph(const std::vector<Eigen::Vector3f>& points,
   for (int i = 0; i < g.num_vertices; ++i) {
     found.clear();
     neighbours.Find(i, &found);
-    if (options.max_neighbours > 0 &&
-        static_cast<int>(found.size()) > options.max_neighbours) {
+    if (static_cast<int>(found.size()) > options.max_neighbours) {
       by_distance.clear();
       for (int j : found) by_distance.emplace_back((points[j] - points[i]).norm(), j);
       std::sort(by_distance.begin(), by_distance.end());
@@ -111,7 +176,7 @@ Graph BuildNaiveGraph(const std::vector<Eigen::Vector3f>& points,
     g.offsets[i + 1] = static_cast<int>(g.targets.size());
   }
   // With a neighbour cap the relation is no longer symmetric.
-  return options.max_neighbours > 0 ? Symmetrize(g) : g;
+  return Symmetrize(g);
 }
 
 Graph Symmetrize(const Graph& graph) {

@@ -43,6 +43,11 @@ class RadiusNeighbours {
   RadiusNeighbours(const std::vector<Eigen::Vector3f>& points, double radius_m);
   // Appends to `out` the indices j != i with |p_j - p_i| <= radius, sorted.
   void Find(int i, std::vector<int>* out) const;
+  // Every vertex's Find() at once as compressed rows (graph.h's Graph layout),
+  // each weight the Euclidean distance: what BuildNaiveGraph stores, bit for
+  // bit, without a sort per row.
+  void FindAll(std::vector<int>* offsets, std::vector<int>* targets,
+               std::vector<float>* weights) const;
 
  private:
   const std::vector<Eigen::Vector3f>& points_;
