@@ -4,6 +4,9 @@
 
 #include <boost/graph/adjacency_list.hpp>
 #include <boost/graph/dijkstra_shortest_paths.hpp>
+#include <cstring>
+#include <functional>
+#include <queue>
 #include <random>
 
 #include "mkpose/geodesic/graph.h"
@@ -34,6 +37,119 @@ std::vector<float> BellmanFord(const Graph& g, const std::vector<int>& sources) 
         }
   }
   return d;
+}
+
+
+// The binary-heap version Dijkstra() replaced (std::priority_queue of
+// (distance, vertex) pairs, lazy deletion), kept as the bit-exact reference:
+// the 4-ary key heap must pop the same entries in the same order.
+void PairHeapRun(const Graph& g,
+                 std::priority_queue<std::pair<float, int>, std::vector<std::pair<float, int>>,
+                                     std::greater<std::pair<float, int>>>* heap,
+                 std::vector<float>* distance, std::vector<int>* predecessor,
+                 float max_distance) {
+  std::vector<float>& d = *distance;
+  while (!heap->empty()) {
+    const auto [dv, v] = heap->top();
+    heap->pop();
+    if (dv > max_distance) break;
+    if (dv > d[v]) continue;
+    for (int k = g.offsets[v]; k < g.offsets[v + 1]; ++k) {
+      const int t = g.targets[k];
+      const float nd = dv + g.weights[k];
+      if (nd < d[t]) {
+        d[t] = nd;
+        (*predecessor)[t] = v;
+        heap->push({nd, t});
+      }
+    }
+  }
+}
+
+void PairHeapDijkstra(const Graph& g, const std::vector<int>& sources,
+                      std::vector<float>* d, std::vector<int>* pred,
+                      float max_distance = kUnreachable) {
+  d->assign(g.num_vertices, kUnreachable);
+  pred->assign(g.num_vertices, -1);
+  std::priority_queue<std::pair<float, int>, std::vector<std::pair<float, int>>,
+                      std::greater<std::pair<float, int>>>
+      heap;
+  for (int s : sources) {
+    (*d)[s] = 0.f;
+    heap.push({0.f, s});
+  }
+  PairHeapRun(g, &heap, d, pred, max_distance);
+}
+
+void PairHeapAddSource(const Graph& g, int source, std::vector<float>* d,
+                       std::vector<int>* pred) {
+  (*d)[source] = 0.f;
+  (*pred)[source] = -1;
+  std::priority_queue<std::pair<float, int>, std::vector<std::pair<float, int>>,
+                      std::greater<std::pair<float, int>>>
+      heap;
+  heap.push({0.f, source});
+  PairHeapRun(g, &heap, d, pred, kUnreachable);
+}
+
+void ExpectSameBits(const std::vector<float>& a, const std::vector<float>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(float)));
+}
+
+// A graph full of distance ties: a lattice with unit-ish weights in few
+// distinct values (many equal-length paths), plus zero-weight edges.
+Graph TieLattice(int n) {
+  Graph g;
+  g.num_vertices = n * n;
+  g.offsets.assign(g.num_vertices + 1, 0);
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      const int v = y * n + x;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int xx = x + dx, yy = y + dy;
+          if ((dx == 0 && dy == 0) || xx < 0 || yy < 0 || xx >= n || yy >= n) continue;
+          g.targets.push_back(yy * n + xx);
+          // Zero weights along one diagonal strip, 0.25 / 0.5 elsewhere.
+          g.weights.push_back((x + y) % 7 == 0 && (xx + yy) % 7 == 0 ? 0.f
+                              : dx != 0 && dy != 0                    ? 0.5f
+                                                                      : 0.25f);
+        }
+      g.offsets[v + 1] = static_cast<int>(g.targets.size());
+    }
+  return g;
+}
+
+TEST(Dijkstra, BitIdenticalToThePairHeapVersionTiesAndAll) {
+  const auto body = test::MakeTestBody(test::TPose(1.7, 0.3));
+  std::vector<std::pair<Graph, std::vector<int>>> cases;
+  cases.push_back({BuildNaiveGraph(body.points, GraphOptions()), {17}});
+  cases.push_back({BuildNaiveGraph(body.points, GraphOptions()), {3, 900, 1500, 4}});
+  cases.push_back({BuildNaiveGraph(RandomCloud(800, 9), GraphOptions()), {0, 1, 2}});
+  cases.push_back({TieLattice(40), {0}});
+  cases.push_back({TieLattice(31), {500, 7, 7, 960}});
+  for (const auto& [g, sources] : cases) {
+    for (float max_distance : {kUnreachable, 0.4f, 3.f}) {
+      std::vector<float> d, ref_d;
+      std::vector<int> pred, ref_pred;
+      Dijkstra(g, sources, &d, &pred, max_distance);
+      PairHeapDijkstra(g, sources, &ref_d, &ref_pred, max_distance);
+      ExpectSameBits(d, ref_d);
+      EXPECT_EQ(pred, ref_pred);
+    }
+    // AGEX's incremental sources.
+    std::vector<float> d, ref_d;
+    std::vector<int> pred, ref_pred;
+    Dijkstra(g, {sources[0]}, &d, &pred);
+    PairHeapDijkstra(g, {sources[0]}, &ref_d, &ref_pred);
+    for (int s : {g.num_vertices / 2, g.num_vertices - 1, 5}) {
+      DijkstraAddSource(g, s, &d, &pred);
+      PairHeapAddSource(g, s, &ref_d, &ref_pred);
+      ExpectSameBits(d, ref_d);
+      EXPECT_EQ(pred, ref_pred);
+    }
+  }
 }
 
 TEST(Dijkstra, MatchesBellmanFordMultiSource) {
