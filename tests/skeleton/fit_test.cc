@@ -3,6 +3,9 @@
 #include <ceres/ceres.h>
 #include <gtest/gtest.h>
 
+#include <cstring>
+#include <random>
+
 #include "mkpose/geodesic/landmarks.h"
 #include "mkpose/skeleton/fit_cost.h"
 #include "mkpose/util/error.h"
@@ -189,6 +192,84 @@ TEST(Fit, AutomaticDerivativesMatchNumericOnes) {
       internal::PostureCost(d, IntersectionPairs(d, RestPosture({0, 0, 1}, 0)), t,
                             FitOptions(), start),
       SomePosture());
+}
+
+
+// The pruned pair terms (distance decided on ScalarJet, the Jet distance only
+// for pairs that may intersect) against every pair in full Jets: residuals and
+// Jacobians bit for bit, on random postures with and without contacts.
+TEST(Fit, PrunedPairTermsAreBitIdenticalToFullJets) {
+  const BodyDimensions d = Dims();
+  const auto pairs = IntersectionPairs(d, RestPosture({0, 0, 1}, 0));
+  const LandmarkTargets t = ExactTargets(d, SomePosture());
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int intersecting = 0, separated = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    PostureParams q = trial % 2 ? SomePosture() : ForearmThroughTorso();
+    const double spread = trial < 100 ? 0.3 : 1.5;
+    for (int p = kDofRootRx; p < kNumDof; ++p) q[p] += spread * u(rng);
+    internal::PostureCost pruned(d, pairs, t, FitOptions(), SomePosture());
+    internal::PostureCost full = pruned;
+    full.prune_separated_pairs = false;
+    const int n = pruned.num_residuals();
+    ceres::AutoDiffCostFunction<internal::PostureCost, ceres::DYNAMIC, kNumDof> fa(
+        new internal::PostureCost(pruned), n),
+        fb(new internal::PostureCost(full), n);
+    std::vector<double> ra(n), rb(n), ja(n * kNumDof), jb(n * kNumDof);
+    const double* params[] = {q.data()};
+    double* jac_a[] = {ja.data()};
+    double* jac_b[] = {jb.data()};
+    ASSERT_TRUE(fa.Evaluate(params, ra.data(), jac_a));
+    ASSERT_TRUE(fb.Evaluate(params, rb.data(), jac_b));
+    ASSERT_EQ(0, std::memcmp(ra.data(), rb.data(), n * sizeof(double))) << trial;
+    ASSERT_EQ(0, std::memcmp(ja.data(), jb.data(), ja.size() * sizeof(double))) << trial;
+    const int first_pair = n - static_cast<int>(pairs.size()) - (kNumDof - kDofRootRx) - 3;
+    for (size_t k = 0; k < pairs.size(); ++k) (ra[first_pair + k] > 0 ? intersecting : separated)++;
+  }
+  EXPECT_GT(intersecting, 50);  // both branches taken
+  EXPECT_GT(separated, 1000);
+}
+
+// ScalarJet's distance equals the full Jet's scalar part bit for bit, also for
+// near-parallel, crossing, touching and degenerate (point) segments.
+TEST(Fit, ScalarJetDistanceIsTheJetsScalarPart) {
+  using J = ceres::Jet<double, kNumDof>;
+  using S = internal::ScalarJetOf<J>::type;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  int checked = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    Eigen::Vector3d p0(u(rng), u(rng), u(rng)), p1(u(rng), u(rng), u(rng));
+    Eigen::Vector3d q0(u(rng), u(rng), u(rng)), q1(u(rng), u(rng), u(rng));
+    switch (trial % 5) {
+      case 1:  // near parallel
+        q0 = p0 + Eigen::Vector3d(0.01, 0.02, 0) * u(rng);
+        q1 = q0 + (p1 - p0) * (1 + 1e-7 * u(rng));
+        break;
+      case 2:  // a point
+        p1 = p0;
+        break;
+      case 3:  // crossing
+        q0 = 0.5 * (p0 + p1) - (q1 - q0) * 0.5;
+        break;
+      default:
+        break;
+    }
+    internal::V3<J> a, b, c, e;
+    for (int k = 0; k < 3; ++k) {
+      a[k] = J(p0[k], k), b[k] = J(p1[k], 3 + k), c[k] = J(q0[k], 6 + k), e[k] = J(q1[k], 9 + k);
+      a[k].v[20 + k] = u(rng);  // more derivative content, irrelevant to the value
+    }
+    const J full = internal::SegmentDistanceT(a, b, c, e);
+    const S scalar = internal::SegmentDistanceT(internal::ScalarJetOf<J>::Of(a),
+                                                internal::ScalarJetOf<J>::Of(b),
+                                                internal::ScalarJetOf<J>::Of(c),
+                                                internal::ScalarJetOf<J>::Of(e));
+    ASSERT_EQ(0, std::memcmp(&full.a, &scalar.a, sizeof(double))) << trial;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 20000);
 }
 
 TEST(Fit, SummaryStartsPessimisticAndBadOptionsThrow) {

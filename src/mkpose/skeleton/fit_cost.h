@@ -2,7 +2,10 @@
 // tests can check automatic against numeric derivatives.
 #pragma once
 
+#include <ceres/jet.h>
+
 #include <cmath>
+#include <type_traits>
 #include <vector>
 
 #include "mkpose/skeleton/fit.h"
@@ -19,6 +22,22 @@ template <typename T>
 Eigen::Vector3d ScalarPart(const V3<T>& v) {
   return {ScalarPart(v[0]), ScalarPart(v[1]), ScalarPart(v[2])};
 }
+
+// A one-derivative Jet carrying a Jet's scalar part: every ceres::Jet
+// operation computes its scalar part from its operands' scalar parts alone,
+// by one formula for all N (division as a * (1 / b), not a / b), and Eigen
+// evaluates expressions of any Jet the same way (NumTraits<Jet> do not depend
+// on N), so SegmentDistanceT over ScalarJet gives, bit for bit, the scalar
+// part of SegmentDistanceT over the full Jet at a fraction of its cost.
+template <typename J>
+struct ScalarJetOf {
+  using type = ceres::Jet<double, 1>;
+  static V3<type> Of(const V3<J>& v) {
+    return V3<type>(type(v[0].a), type(v[1].a), type(v[2].a));
+  }
+};
+template <typename T>
+constexpr bool kIsJet = !std::is_same_v<T, double>;
 
 struct PostureCost {
   PostureCost(const BodyDimensions& dims, const std::vector<std::pair<int, int>>& pairs,
@@ -54,6 +73,22 @@ struct PostureCost {
     // Eq. (1) sums c_ij over ordered pairs i != j: each unordered pair twice.
     const double wi = options.intersection_weight * std::sqrt(2.0);
     for (const auto& [i, j] : pairs) {
+      // Most pairs are far apart: their residual is T(0), value and
+      // derivatives, whatever the distance's derivatives are. Decide on the
+      // distance's scalar part (the same value as the Jet's, see ScalarJetOf)
+      // and differentiate only the pairs that may intersect.
+      if constexpr (kIsJet<T>) {
+        if (prune_separated_pairs) {
+          using S = typename ScalarJetOf<T>::type;
+          const S d0 = SegmentDistanceT(
+              ScalarJetOf<T>::Of(pose.a[i - 1]), ScalarJetOf<T>::Of(pose.b[i - 1]),
+              ScalarJetOf<T>::Of(pose.a[j - 1]), ScalarJetOf<T>::Of(pose.b[j - 1]));
+          if (!(dims.radius[i] + dims.radius[j] - d0.a > 0)) {
+            residual[k++] = T(0);
+            continue;
+          }
+        }
+      }
       const T d =
           SegmentDistanceT(pose.a[i - 1], pose.b[i - 1], pose.a[j - 1], pose.b[j - 1]);
       const T c = T(dims.radius[i] + dims.radius[j]) - d;
@@ -74,6 +109,8 @@ struct PostureCost {
   FitOptions options;
   PostureParams start;
   std::vector<int> active;
+  // Off: every pair's distance in Jets (the reference the tests compare with).
+  bool prune_separated_pairs = true;
 };
 
 // Eq. (1) with the length scales as a second parameter block and a prior
