@@ -29,49 +29,64 @@ float KeyDistance(uint64_t key) {
 }
 int KeyVertex(uint64_t key) { return static_cast<int>(static_cast<uint32_t>(key)); }
 
-// A 4-ary min-heap of keys (shallower than a binary one: fewer levels of
-// cache misses per pop, four children compared in one cache line).
-class KeyHeap {
+// A 4-ary min-heap of keys, indexed by vertex: a vertex is in it at most
+// once, and a shorter distance found for a queued vertex lowers its key in
+// place (no stale entries to pop). The live entries of a lazy-deletion heap
+// are popped in key order too, and its stale ones are skipped (they only ever
+// lie above their vertex's live key), so the vertices are settled in the same
+// order: the same relaxations, the same results.
+class VertexHeap {
  public:
-  void reserve(size_t n) { h_.reserve(n); }
+  explicit VertexHeap(int num_vertices) : pos_(num_vertices, -1) {}
   bool empty() const { return h_.empty(); }
   uint64_t top() const { return h_[0]; }
+  // Queues v with `key`, or lowers its key (keys of a vertex only decrease).
   void push(uint64_t key) {
-    size_t i = h_.size();
-    h_.push_back(key);
+    const int v = KeyVertex(key);
+    int i = pos_[v];
+    if (i < 0) {
+      i = static_cast<int>(h_.size());
+      h_.push_back(key);
+    }
     while (i > 0) {
-      const size_t parent = (i - 1) / 4;
+      const int parent = (i - 1) / 4;
       if (h_[parent] <= key) break;
       h_[i] = h_[parent];
+      pos_[KeyVertex(h_[i])] = i;
       i = parent;
     }
     h_[i] = key;
+    pos_[v] = i;
   }
   void pop() {
+    pos_[KeyVertex(h_[0])] = -1;
     const uint64_t key = h_.back();
     h_.pop_back();
-    const size_t n = h_.size();
+    const int n = static_cast<int>(h_.size());
     if (n == 0) return;
-    size_t i = 0;
+    int i = 0;
     while (true) {
-      const size_t first = 4 * i + 1;
+      const int first = 4 * i + 1;
       if (first >= n) break;
-      size_t best = first;
-      const size_t last = std::min(first + 4, n);
-      for (size_t c = first + 1; c < last; ++c)
+      int best = first;
+      const int last = std::min(first + 4, n);
+      for (int c = first + 1; c < last; ++c)
         if (h_[c] < h_[best]) best = c;
       if (h_[best] >= key) break;
       h_[i] = h_[best];
+      pos_[KeyVertex(h_[i])] = i;
       i = best;
     }
     h_[i] = key;
+    pos_[KeyVertex(key)] = i;
   }
 
  private:
   std::vector<uint64_t> h_;
+  std::vector<int> pos_;  // vertex -> index in h_, -1 when not queued
 };
 
-void Run(const Graph& g, KeyHeap* heap, std::vector<float>* distance,
+void Run(const Graph& g, VertexHeap* heap, std::vector<float>* distance,
          std::vector<int>* predecessor, float max_distance = kUnreachable) {
   std::vector<float>& d = *distance;
   while (!heap->empty()) {
@@ -80,7 +95,6 @@ void Run(const Graph& g, KeyHeap* heap, std::vector<float>* distance,
     const float dv = KeyDistance(key);
     const int v = KeyVertex(key);
     if (dv > max_distance) break;
-    if (dv > d[v]) continue;  // stale entry (lazy deletion)
     for (int k = g.offsets[v]; k < g.offsets[v + 1]; ++k) {
       const int t = g.targets[k];
       const float nd = dv + g.weights[k];
@@ -99,8 +113,7 @@ void Dijkstra(const Graph& graph, const std::vector<int>& sources,
               float max_distance_m) {
   distance->assign(graph.num_vertices, kUnreachable);
   if (predecessor) predecessor->assign(graph.num_vertices, -1);
-  KeyHeap heap;
-  heap.reserve(graph.num_vertices + graph.targets.size() / 4);
+  VertexHeap heap(graph.num_vertices);
   for (int s : sources) {
     assert(s >= 0 && s < graph.num_vertices);
     (*distance)[s] = 0.f;
@@ -114,8 +127,7 @@ void DijkstraAddSource(const Graph& graph, int source, std::vector<float>* dista
   assert(source >= 0 && source < graph.num_vertices);
   (*distance)[source] = 0.f;
   if (predecessor) (*predecessor)[source] = -1;
-  KeyHeap heap;
-  heap.reserve(graph.num_vertices / 4);
+  VertexHeap heap(graph.num_vertices);
   heap.push(Key(0.f, source));
   Run(graph, &heap, distance, predecessor);
 }
