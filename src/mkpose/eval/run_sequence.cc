@@ -172,6 +172,14 @@ class PreparedQueue {
         FrameSet set;
         if (!reader_->Next(&set)) break;
         auto p = processor_->Prepare(std::move(set), prepare_threads_);
+        // A frame set already waiting: the consumer is busy for a while, and
+        // the stateless stages are done here instead (balancing the threads).
+        bool ahead;
+        {
+          std::lock_guard<std::mutex> lock(mutex_);
+          ahead = !queue_.empty();
+        }
+        if (ahead) processor_->PrepareAhead(*p);
         std::unique_lock<std::mutex> lock(mutex_);
         changed_.wait(lock, [this] { return queue_.size() < capacity_ || stop_; });
         if (stop_) break;

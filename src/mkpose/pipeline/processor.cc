@@ -119,8 +119,10 @@ struct FrameProcessor::Impl {
   std::vector<DepthLut> luts;
   MultiViewForeground foreground;
   std::vector<FlowChain> flows;
-  VoxelGrid voxel;
-  EuclideanClusterer clusterer;
+  // The stateless stages, one instance per thread that may run them (their
+  // scratch buffers): Finish's, and PrepareAhead's.
+  VoxelGrid voxel, voxel_ahead;
+  EuclideanClusterer clusterer, clusterer_ahead;
   BlobTracker blob_tracker;
   MultiViewVoter voter;
   std::map<int, PostureTracker> trackers;  // by blob track id
@@ -150,7 +152,9 @@ struct FrameProcessor::Impl {
         mvs_on(o.mvs.enabled && !i.foreground_only),
         foreground(o.foreground, calibrations),
         voxel(o.voxel),
+        voxel_ahead(o.voxel),
         clusterer(o.cluster),
+        clusterer_ahead(o.cluster),
         blob_tracker(o.blobs),
         voter(o.mvs.vote) {
     options.registry().CheckAll();
@@ -163,7 +167,8 @@ struct FrameProcessor::Impl {
 
   // The voxel grid and the clustering (no state across frame sets: Prepare
   // runs them, ahead of the feedback loop); false when --until stops there.
-  bool Downsample(const Cloud& cloud, Cloud* down, Clusters* clusters, FrameOutput* out);
+  bool Downsample(VoxelGrid* grid, EuclideanClusterer* clusters_of, const Cloud& cloud,
+                  Cloud* down, Clusters* clusters, FrameOutput* out);
   // From the blob tracker on: shared by raw and foreground-only sequences.
   void ProcessBlobs(const Cloud& down, const Clusters& clusters, const FrameSet* set,
                     const std::vector<ImageF>* depths, const std::vector<FlowChain>* flow_chains,
@@ -184,6 +189,7 @@ struct PreparedFrame {
   Cloud cloud;
   Cloud down;  // the voxel grid's cloud and its clusters
   Clusters clusters;
+  bool downsampled = false;      // down and clusters are made (PrepareAhead)
   std::vector<FlowChain> flows;  // snapshots of every view's chain after this frame set
   bool stopped = false;          // --until stopped before the blob tracker
   double prepare_ms = 0;
@@ -270,15 +276,31 @@ PreparedFramePtr FrameProcessor::Prepare(FrameSet set, int threads) {
     for (auto& f : m.flows) p->flows.push_back(f.Snapshot());
     out.stage_ms[kStageFlow] = clock.ElapsedMs();
   }
-  if (!m.Downsample(p->cloud, &p->down, &p->clusters, &out)) return finish();
   p->prepare_ms = total.ElapsedMs();
   return p;
+}
+
+void FrameProcessor::PrepareAhead(PreparedFrame& prepared) {
+  Impl& m = *impl_;
+  PreparedFrame* p = &prepared;
+  if (p->stopped || p->downsampled) return;
+  Stopwatch total;
+  p->downsampled = true;
+  if (!m.Downsample(&m.voxel_ahead, &m.clusterer_ahead, p->cloud, &p->down, &p->clusters,
+                    &p->out))
+    p->stopped = true;
+  p->prepare_ms += total.ElapsedMs();
 }
 
 FrameOutput FrameProcessor::Finish(PreparedFrame& prepared, bool keep_details) {
   Impl& m = *impl_;
   PreparedFrame* p = &prepared;
   Stopwatch total;
+  if (!p->stopped && !p->downsampled) {
+    p->downsampled = true;
+    if (!m.Downsample(&m.voxel, &m.clusterer, p->cloud, &p->down, &p->clusters, &p->out))
+      p->stopped = true;
+  }
   FrameOutput out = std::move(p->out);
   if (!p->stopped) {
     m.ProcessBlobs(p->down, p->clusters, &p->set, &p->depths, &p->flows, keep_details, &out);
@@ -315,22 +337,23 @@ FrameOutput FrameProcessor::ProcessForeground(int index, double host_time,
   }
   Cloud down;
   Clusters clusters;
-  if (m.Downsample(cloud, &down, &clusters, &out))
+  if (m.Downsample(&m.voxel, &m.clusterer, cloud, &down, &clusters, &out))
     m.ProcessBlobs(down, clusters, nullptr, nullptr, nullptr, keep_details, &out);
   out.total_ms = total.ElapsedMs();
   return out;
 }
 
-bool FrameProcessor::Impl::Downsample(const Cloud& cloud, Cloud* down, Clusters* clusters,
+bool FrameProcessor::Impl::Downsample(VoxelGrid* grid, EuclideanClusterer* clusters_of,
+                                      const Cloud& cloud, Cloud* down, Clusters* clusters,
                                       FrameOutput* out) {
   Stopwatch clock;
-  voxel.Filter(cloud, down);
+  grid->Filter(cloud, down);
   out->cloud_points = static_cast<int64_t>(down->size());
   out->stage_ms[kStageVoxel] = clock.ElapsedMs();
   if (until == kUntilVoxel) return false;
 
   clock.Restart();
-  clusterer.Extract(down->xyz, clusters);
+  clusters_of->Extract(down->xyz, clusters);
   out->clusters = static_cast<int>(clusters->size());
   out->stage_ms[kStageCluster] = clock.ElapsedMs();
   return until != kUntilCluster;

@@ -106,6 +106,11 @@ class FrameProcessor {
   // (possibly another) thread. `threads` overrides the options' thread count
   // for the per-view stages (0: the options').
   PreparedFramePtr Prepare(FrameSet set, int threads = 0);
+  // Optional, on Prepare's thread after Prepare: the stages that keep no state
+  // across frame sets (voxel grid, clustering), which Finish runs otherwise.
+  // A preparing thread ahead of Finish calls it to take work off the other
+  // thread; the results are the same either way.
+  void PrepareAhead(PreparedFrame& prepared);
   // Consumes `prepared`'s working data; its frame set stays readable (SetOf).
   FrameOutput Finish(PreparedFrame& prepared, bool keep_details = false);
   // The frame set a prepared frame holds (its images, for views/).
