@@ -64,8 +64,11 @@ struct VoteOptions {
   // 0.04 measured (sec. 2.1 is silent); 0 (default): off, every vote counts as
   // the paper has it (with 3 flow frames 0.04 drops valid votes).
   double max_vote_excess_m = 0.0;
-  // Cell size of the per-camera grid of moved points (speed only).
-  int grid_cell_px = 8;
+  // Cell size of the per-camera grid of moved points (speed only: the answer
+  // is the brute force's). Moved points lie ~1-2 px apart on a body at 2-3 m,
+  // so the nearest is found in the first rings: 4 px took the vote stage from
+  // 2.55 to 2.15 ms per frame set against 8 px (6 s tpose, 3 px: 2.05).
+  int grid_cell_px = 4;
   // Not in the paper (sec. 2.1: the segment with most votes wins): when the
   // cameras vote for segments that are neither the same nor adjacent (the two
   // sides of a self-contact), leave the point unlabelled, so that rules b and
