@@ -1,5 +1,7 @@
 #include "mkpose/cloud/foreground.h"
 
+#include <cstring>
+
 #include <string>
 
 #include "mkpose/util/check.h"
@@ -25,10 +27,19 @@ void AppendForeground(const ImageF& depth_m, const ImageU8& mask,
   const int n = w * h;
   const float* depth = depth_m.data.data();
   const uint8_t* m = mask.data.data();
-  for (int i = 0; i < n; ++i) {
-    if (!m[i] || !(depth[i] > 0.f)) continue;
-    cloud->push_back(projector.WorldPoint(i, depth[i]), static_cast<uint8_t>(view), i);
+  int i = 0;
+  auto pixel = [&](int j) {
+    if (!m[j] || !(depth[j] > 0.f)) return;
+    cloud->push_back(projector.WorldPoint(j, depth[j]), static_cast<uint8_t>(view), j);
+  };
+  // The mask is mostly empty: eight pixels at a time past the empty runs.
+  for (; i + 8 <= n; i += 8) {
+    uint64_t eight;
+    std::memcpy(&eight, m + i, 8);
+    if (eight == 0) continue;
+    for (int j = i; j < i + 8; ++j) pixel(j);
   }
+  for (; i < n; ++i) pixel(i);
 }
 
 Cloud RegisterForeground(const std::vector<const ImageF*>& depths,
@@ -85,6 +96,8 @@ void MultiViewForeground::ProcessViews(const std::vector<const ImageF*>& depths,
     throw InputError("frame set", std::to_string(depths.size()) + " depth images for " +
                                       std::to_string(models_.size()) + " Kinects");
   cloud->clear();
+  // About last frame set's size: no regrowth of the three arrays point by point.
+  cloud->reserve(last_points_ + last_points_ / 4);
   const int n = num_views();
   for (int k = 0; k < n; ++k)
     models_[k].SetPreviousForeground(has_previous_ ? &previous_ : nullptr);
@@ -115,6 +128,7 @@ void MultiViewForeground::ProcessViews(const std::vector<const ImageF*>& depths,
 void MultiViewForeground::Process(const std::vector<const ImageF*>& depths,
                                   Cloud* cloud) {
   ProcessViews(depths, cloud);
+  last_points_ = cloud->size();
   // Only the points with evidence of motion (nearer than, or beyond, their
   // background) mark where the subject was: points of still surfaces would
   // let the foreground creep along a table that a hand touched.

@@ -73,6 +73,7 @@ class MultiViewForeground {
   std::vector<ImageU8> masks_;
   OccupancyGrid grid_, previous_;  // this frame set's first pass; the last final cloud
   bool has_previous_ = false;
+  size_t last_points_ = 0;  // the last frame set's cloud size (a reserve hint)
   std::vector<int32_t> added_;
   std::vector<Eigen::Vector3f> moving_;
 };

@@ -20,12 +20,6 @@ void Cloud::reserve(size_t n) {
   pixel.reserve(n);
 }
 
-void Cloud::push_back(const Eigen::Vector3f& p, uint8_t v, int32_t px) {
-  xyz.push_back(p);
-  view.push_back(v);
-  pixel.push_back(px);
-}
-
 void Cloud::Append(const Cloud& other) {
   xyz.insert(xyz.end(), other.xyz.begin(), other.xyz.end());
   view.insert(view.end(), other.view.begin(), other.view.end());

@@ -24,7 +24,11 @@ struct Cloud {
   bool empty() const { return xyz.empty(); }
   void clear();
   void reserve(size_t n);
-  void push_back(const Eigen::Vector3f& p, uint8_t v, int32_t px);
+  void push_back(const Eigen::Vector3f& p, uint8_t v, int32_t px) {
+    xyz.push_back(p);
+    view.push_back(v);
+    pixel.push_back(px);
+  }
   void Append(const Cloud& other);
   // The points at `indices`, in that order.
   Cloud Subset(const std::vector<int>& indices) const;
