@@ -126,27 +126,13 @@ Graph RefineGraph(const Graph& naive, const std::vector<int>& labels,
     }
   }
   const bool use_union = options.combine == "union";
-  // reverse[e]: the entry t -> v of the entry e = v -> t, -1 when absent. Rows
-  // are sorted, so visiting v in order meets the entries u -> t (u < t) of
-  // each row t in order too: one cursor per row instead of a search per entry.
-  std::vector<int> reverse(naive.targets.size(), -1);
-  {
-    std::vector<int> cursor(naive.offsets.begin(), naive.offsets.end() - 1);
-    for (int v = 0; v < n; ++v)
-      for (int e = naive.offsets[v]; e < naive.offsets[v + 1]; ++e) {
-        const int t = naive.targets[e];
-        if (t == v) reverse[e] = e;  // a loop is its own reverse
-        if (t <= v) continue;
-        int& c = cursor[t];
-        const int row_end = naive.offsets[t + 1];
-        while (c < row_end && naive.targets[c] < v) ++c;
-        if (c < row_end && naive.targets[c] == v) {
-          reverse[e] = c;
-          reverse[c] = e;
-          ++c;
-        }
-      }
-  }
+  // The reverse entry t -> v of each entry v -> t: rows are sorted, so
+  // visiting v in order meets the entries u -> t (u < t) of each row t in
+  // order too, and one cursor per row finds them (no search per entry). The
+  // pair's decision is made at its lower end and left on the reverse entry
+  // for the upper end (the bits above the rule).
+  constexpr uint8_t kRule = 0x3f, kKeep = 0x40, kDrop = 0x80;
+  std::vector<int> cursor(naive.offsets.begin(), naive.offsets.end() - 1);
   Graph out;
   out.num_vertices = n;
   out.offsets.assign(n + 1, 0);
@@ -155,10 +141,23 @@ Graph RefineGraph(const Graph& naive, const std::vector<int>& labels,
   for (int v = 0; v < n; ++v) {
     for (int e = naive.offsets[v]; e < naive.offsets[v + 1]; ++e) {
       const int t = naive.targets[e];
-      const int r = reverse[e];
-      const bool here = check[e] == kAccepted;
-      const bool there = r >= 0 && check[r] == kAccepted;
-      const bool keep = use_union ? (here || there) : (here && there);
+      const bool here = (check[e] & kRule) == kAccepted;
+      bool keep;
+      if (t > v) {
+        int& c = cursor[t];
+        const int row_end = naive.offsets[t + 1];
+        while (c < row_end && naive.targets[c] < v) ++c;
+        const int r = c < row_end && naive.targets[c] == v ? c++ : -1;
+        const bool there = r >= 0 && (check[r] & kRule) == kAccepted;
+        keep = use_union ? (here || there) : (here && there);
+        if (r >= 0) check[r] |= keep ? kKeep : kDrop;
+      } else if (t == v) {
+        keep = here;  // a loop is its own reverse
+      } else if (check[e] & (kKeep | kDrop)) {
+        keep = (check[e] & kKeep) != 0;
+      } else {
+        keep = use_union && here;  // no reverse entry: nothing passed there
+      }
       if (v < t) {
         ++s.naive_edges;
         if (keep) {
