@@ -22,6 +22,7 @@ options:
   cloud.foreground.background.seed_min_neighbours: 2
   cloud.foreground.background.discovery_frames: 30
   cloud.foreground.background.scene_frames: 15
+  cloud.foreground.background.vector_pass: true
   cloud.foreground.cross_view: true
   cloud.foreground.cross_view_cell_m: 0.03
   cloud.foreground.previous_cell_m: 0.045
@@ -124,7 +125,7 @@ options:
   mvs.max_depth_difference_m: 0.05
   mvs.max_vote_excess_m: 0
   mvs.contested_unlabelled: false
-  mvs.grid_cell_px: 8
+  mvs.grid_cell_px: 4
   mvs.flow.algorithm: dis
   mvs.flow.dis_preset: ultrafast
   mvs.flow.dis_finest_scale: -1
