@@ -169,6 +169,11 @@ struct FrameProcessor::Impl {
   // runs them, ahead of the feedback loop); false when --until stops there.
   bool Downsample(VoxelGrid* grid, EuclideanClusterer* clusters_of, const Cloud& cloud,
                   Cloud* down, Clusters* clusters, FrameOutput* out);
+  // Optical flow of every view (sec. 2.1), pushed every frame set so that the
+  // chain from the previous posture's frame to this one exists. In Finish,
+  // on the thread that votes: the chains advance in frame-set order there,
+  // and the preparing thread, which reads and decodes, is the busier one.
+  void PushFlows(PreparedFrame* p, int threads, FrameOutput* out);
   // From the blob tracker on: shared by raw and foreground-only sequences.
   void ProcessBlobs(const Cloud& down, const Clusters& clusters, const FrameSet* set,
                     const std::vector<ImageF>* depths, const std::vector<FlowChain>* flow_chains,
@@ -190,7 +195,7 @@ struct PreparedFrame {
   Cloud down;  // the voxel grid's cloud and its clusters
   Clusters clusters;
   bool downsampled = false;      // down and clusters are made (PrepareAhead)
-  std::vector<FlowChain> flows;  // snapshots of every view's chain after this frame set
+  std::vector<ImageU8> greys;   // per view, for the flow (empty: no colour)
   bool stopped = false;          // --until stopped before the blob tracker
   double prepare_ms = 0;
 };
@@ -221,7 +226,8 @@ PreparedFramePtr FrameProcessor::Prepare(FrameSet set, int threads) {
   const int num_views = static_cast<int>(std::min(fs.views.size(), m.calibrations.size()));
   p->depths.resize(num_views);
   std::vector<ImageF>& depths = p->depths;
-  std::vector<ImageU8> greys(num_views);
+  p->greys.resize(num_views);
+  std::vector<ImageU8>& greys = p->greys;
   for (int k = 0; k < num_views; ++k) out.views += fs.views[k].has_depth ? 1 : 0;
   auto finish = [&]() {
     p->stopped = true;
@@ -254,28 +260,6 @@ PreparedFramePtr FrameProcessor::Prepare(FrameSet set, int threads) {
   out.stage_ms[kStageBackground] = clock.ElapsedMs();
   if (m.until == kUntilBackground || m.until == kUntilForeground) return finish();
 
-  // Optical flow of every view (sec. 2.1), pushed every frame set so that the
-  // chain from the previous posture's frame to this one exists.
-  if (m.mvs_on && m.until == kUntilAll) {
-    clock.Restart();
-    std::vector<FlowChain*> chains;
-    std::vector<const ImageU8*> grey_ptrs;
-    std::vector<PixelRect> rois;
-    // Where this frame set's foreground (every view's) projects into each RGB
-    // camera: the previous blob's points are moved from there (mvs.flow.roi).
-    // ~4000 points bound it well; the chain's margin covers what they miss.
-    const int stride = std::max<int>(1, static_cast<int>(p->cloud.size() / 4000));
-    for (int k = 0; k < num_views; ++k) {
-      if (greys[k].empty()) continue;
-      chains.push_back(&m.flows[k]);
-      grey_ptrs.push_back(&greys[k]);
-      rois.push_back(ProjectedBounds(p->cloud.xyz, m.calibrations[k].rgb,
-                                     m.calibrations[k].rgb_from_world, stride));
-    }
-    PushAll(chains, fs.index, grey_ptrs, threads, rois);
-    for (auto& f : m.flows) p->flows.push_back(f.Snapshot());
-    out.stage_ms[kStageFlow] = clock.ElapsedMs();
-  }
   p->prepare_ms = total.ElapsedMs();
   return p;
 }
@@ -303,7 +287,9 @@ FrameOutput FrameProcessor::Finish(PreparedFrame& prepared, bool keep_details) {
   }
   FrameOutput out = std::move(p->out);
   if (!p->stopped) {
-    m.ProcessBlobs(p->down, p->clusters, &p->set, &p->depths, &p->flows, keep_details, &out);
+    if (m.mvs_on && m.until == kUntilAll)
+      m.PushFlows(p, std::max(1, m.options.threads - 1), &out);
+    m.ProcessBlobs(p->down, p->clusters, &p->set, &p->depths, &m.flows, keep_details, &out);
     if (m.mvs_on) {
       for (size_t k = 0; k < p->depths.size(); ++k)
         if (!p->depths[k].empty()) m.previous_depth[k] = std::move(p->depths[k]);
@@ -341,6 +327,26 @@ FrameOutput FrameProcessor::ProcessForeground(int index, double host_time,
     m.ProcessBlobs(down, clusters, nullptr, nullptr, nullptr, keep_details, &out);
   out.total_ms = total.ElapsedMs();
   return out;
+}
+
+void FrameProcessor::Impl::PushFlows(PreparedFrame* p, int threads, FrameOutput* out) {
+  Stopwatch clock;
+  std::vector<FlowChain*> chains;
+  std::vector<const ImageU8*> grey_ptrs;
+  std::vector<PixelRect> rois;
+  // Where this frame set's foreground (every view's) projects into each RGB
+  // camera: the previous blob's points are moved from there (mvs.flow.roi).
+  // ~4000 points bound it well; the chain's margin covers what they miss.
+  const int stride = std::max<int>(1, static_cast<int>(p->cloud.size() / 4000));
+  for (size_t k = 0; k < p->greys.size() && k < flows.size(); ++k) {
+    if (p->greys[k].empty()) continue;
+    chains.push_back(&flows[k]);
+    grey_ptrs.push_back(&p->greys[k]);
+    rois.push_back(ProjectedBounds(p->cloud.xyz, calibrations[k].rgb,
+                                   calibrations[k].rgb_from_world, stride));
+  }
+  PushAll(chains, p->set.index, grey_ptrs, threads, rois);
+  out->stage_ms[kStageFlow] = clock.ElapsedMs();
 }
 
 bool FrameProcessor::Impl::Downsample(VoxelGrid* grid, EuclideanClusterer* clusters_of,
@@ -528,8 +534,7 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
     }
     out->subjects.push_back(std::move(so));
   }
-  // The chains themselves are bounded by mvs.flow.max_chain_frames; Prepare
-  // may already be a frame set or two ahead, so they are not trimmed here.
+  // The chains themselves are bounded by mvs.flow.max_chain_frames.
 }
 
 }  // namespace mkpose
