@@ -58,6 +58,15 @@ void ExpectIdentical(const Graph& a, const Graph& b) {
                            a.weights.size() * sizeof(float)));
 }
 
+// BuildNaiveGraph against the row-by-row build and the brute force.
+void ExpectSameAsReferences(const std::vector<Eigen::Vector3f>& pts, double radius) {
+  GraphOptions go;
+  go.search_radius_m = radius;
+  const Graph g = BuildNaiveGraph(pts, go);
+  ExpectIdentical(g, RowByRowGraph(pts, radius));
+  ExpectIdentical(g, BruteForceGraph(pts, radius));
+}
+
 std::vector<Eigen::Vector3f> Shuffled(std::vector<Eigen::Vector3f> p, unsigned seed) {
   std::mt19937 rng(seed);
   std::shuffle(p.begin(), p.end(), rng);
@@ -72,11 +81,7 @@ TEST(NaiveGraph, SameAsRowByRowAndBruteForceOnBodies) {
     for (unsigned shuffle = 0; shuffle < 2; ++shuffle) {
       const auto pts = shuffle ? Shuffled(body.points, 7) : body.points;
       for (double radius : {0.05, 1.7 * spacing, 0.031}) {
-        GraphOptions go;
-        go.search_radius_m = radius;
-        const Graph g = BuildNaiveGraph(pts, go);
-        ExpectIdentical(g, RowByRowGraph(pts, radius));
-        ExpectIdentical(g, BruteForceGraph(pts, radius));
+        ExpectSameAsReferences(pts, radius);
       }
     }
   }
@@ -98,13 +103,7 @@ TEST(NaiveGraph, SameAsBruteForceOnLatticesDuplicatesAndTinyClouds) {
   for (const auto& pts : {lattice, Shuffled(dup, 1), random,
                           std::vector<Eigen::Vector3f>{{1, 2, 3}},
                           std::vector<Eigen::Vector3f>{}}) {
-    for (double radius : {0.05, 0.0707107, 0.1, 0.5}) {
-      GraphOptions go;
-      go.search_radius_m = radius;
-      const Graph g = BuildNaiveGraph(pts, go);
-      ExpectIdentical(g, RowByRowGraph(pts, radius));
-      ExpectIdentical(g, BruteForceGraph(pts, radius));
-    }
+    for (double radius : {0.05, 0.0707107, 0.1, 0.5}) ExpectSameAsReferences(pts, radius);
   }
 }
 

@@ -141,6 +141,16 @@ TEST(Fit, IntersectionTermPushesIntersectingSegmentsApart) {
   EXPECT_LT(Gap(d, q, kLForearm, kTorso), -0.05);
 }
 
+// Residuals and Jacobian (row-major, n x kNumDof) of a cost function at q.
+void EvaluateCost(const ceres::CostFunction& f, const PostureParams& q, int n,
+                  std::vector<double>* r, std::vector<double>* j) {
+  r->assign(n, 0);
+  j->assign(static_cast<size_t>(n) * kNumDof, 0);
+  const double* params[] = {q.data()};
+  double* jac[] = {j->data()};
+  ASSERT_TRUE(f.Evaluate(params, r->data(), jac));
+}
+
 // Jacobians of the autodiff cost against central differences: |auto - num|
 // <= 1e-6 + 1e-5 |num| per entry. Taken where eq. (1) is smooth: the closest
 // points of the intersecting pair are inside both axes (at an end the distance
@@ -152,12 +162,9 @@ void ExpectJacobiansMatch(const internal::PostureCost& cost, const PostureParams
   ceres::NumericDiffCostFunction<internal::PostureCost, ceres::CENTRAL, ceres::DYNAMIC,
                                  kNumDof>
       numeric(new internal::PostureCost(cost), ceres::TAKE_OWNERSHIP, n);
-  std::vector<double> ra(n), rn(n), ja(n * kNumDof), jn(n * kNumDof);
-  const double* params[] = {q.data()};
-  double* jac_a[] = {ja.data()};
-  double* jac_n[] = {jn.data()};
-  ASSERT_TRUE(autodiff.Evaluate(params, ra.data(), jac_a));
-  ASSERT_TRUE(numeric.Evaluate(params, rn.data(), jac_n));
+  std::vector<double> ra, rn, ja, jn;
+  EvaluateCost(autodiff, q, n, &ra, &ja);
+  EvaluateCost(numeric, q, n, &rn, &jn);
   int nonzero = 0;
   for (int k = 0; k < n * kNumDof; ++k) {
     EXPECT_NEAR(ja[k], jn[k], 1e-6 + 1e-5 * std::abs(jn[k]))
@@ -216,12 +223,9 @@ TEST(Fit, PrunedPairTermsAreBitIdenticalToFullJets) {
     ceres::AutoDiffCostFunction<internal::PostureCost, ceres::DYNAMIC, kNumDof> fa(
         new internal::PostureCost(pruned), n),
         fb(new internal::PostureCost(full), n);
-    std::vector<double> ra(n), rb(n), ja(n * kNumDof), jb(n * kNumDof);
-    const double* params[] = {q.data()};
-    double* jac_a[] = {ja.data()};
-    double* jac_b[] = {jb.data()};
-    ASSERT_TRUE(fa.Evaluate(params, ra.data(), jac_a));
-    ASSERT_TRUE(fb.Evaluate(params, rb.data(), jac_b));
+    std::vector<double> ra, rb, ja, jb;
+    EvaluateCost(fa, q, n, &ra, &ja);
+    EvaluateCost(fb, q, n, &rb, &jb);
     ASSERT_EQ(0, std::memcmp(ra.data(), rb.data(), n * sizeof(double))) << trial;
     ASSERT_EQ(0, std::memcmp(ja.data(), jb.data(), ja.size() * sizeof(double))) << trial;
     const int first_pair = n - static_cast<int>(pairs.size()) - (kNumDof - kDofRootRx) - 3;
