@@ -88,6 +88,49 @@ TEST(Pipeline, ByteIdenticalTablesForAnyThreadCountAndRun) {
   EXPECT_FALSE(ReadFile(a / "joints.csv").empty());
 }
 
+// The stateless stages (voxel grid, clustering) may run on the preparing
+// thread (PrepareAhead) or in Finish: every frame set comes out the same,
+// whichever does them (here every other frame set ahead).
+TEST(Pipeline, PrepareAheadOrFinishGiveTheSameFrameSets) {
+  const fs::path seq = SyntheticSequence("wave", 2.0);
+  const SequenceInfo info = ReadSequenceInfo(seq / "sequence.yml");
+  std::vector<KinectCalibration> cals;
+  for (int k = 0; k < info.kinects; ++k)
+    cals.push_back(ReadKinectCalibration(seq / "calibration" / ("kinect" + std::to_string(k) + ".yml"), info));
+  PipelineOptions options;
+  options.threads = 1;
+  FrameProcessor plain(info, cals, options), ahead(info, cals, options);
+  FrameSetReaderOptions ro;
+  ro.read_truth_labels = true;
+  FrameSetReader ra(seq, info, ro), rb(seq, info, ro);
+  FrameSet sa, sb;
+  int frames = 0, with_posture = 0;
+  while (ra.Next(&sa)) {
+    ASSERT_TRUE(rb.Next(&sb));
+    const FrameOutput a = plain.Process(sa, true);
+    PreparedFramePtr p = ahead.Prepare(std::move(sb));
+    if (frames % 2 == 0) ahead.PrepareAhead(*p);
+    const FrameOutput b = ahead.Finish(*p, true);
+    ASSERT_EQ(a.cloud_points, b.cloud_points) << "frame set " << frames;
+    ASSERT_EQ(a.clusters, b.clusters);
+    ASSERT_EQ(a.subjects.size(), b.subjects.size());
+    for (size_t s = 0; s < a.subjects.size(); ++s) {
+      const SubjectOutput &x = a.subjects[s], &y = b.subjects[s];
+      EXPECT_EQ(x.naive_edge_list, y.naive_edge_list) << "frame set " << frames;
+      EXPECT_EQ(x.refined_edge_list, y.refined_edge_list) << "frame set " << frames;
+      EXPECT_EQ(x.mvs_labels, y.mvs_labels) << "frame set " << frames;
+      ASSERT_EQ(x.has_posture, y.has_posture);
+      if (!x.has_posture) continue;
+      ++with_posture;
+      for (int j = 0; j < kNumJoints; ++j)
+        EXPECT_EQ(x.joints[j], y.joints[j]) << "frame set " << frames << " joint " << j;
+    }
+    ++frames;
+  }
+  EXPECT_GT(frames, 40);
+  EXPECT_GT(with_posture, frames / 2);
+}
+
 // Runs the processor in-process and counts the frame sets where the model's
 // left and right hands (or feet) are nearer the other side's true joints.
 struct SwapCount {

@@ -132,9 +132,10 @@ void WriteViews(const fs::path& dir, const FrameOutput& out, const FrameSet* set
   frame << "{\"frame_set\": " << out.frame_set << "}\n";
 }
 
-// Reads and prepares frame sets (decode, background, foreground, flow) on a
-// thread of its own, a bounded queue ahead of the consumer, so that frame set
-// N+1's per-view stages overlap frame set N's posture on two cores. The
+// Reads and prepares frame sets (decode, background, foreground; the voxel
+// grid and clustering too when the consumer is busy) on a thread of its own, a
+// bounded queue ahead of the consumer, so that frame set N+1's per-view stages
+// overlap frame set N's flow, posture and voting on two cores. The
 // results are those of the plain loop: each half runs its frame sets in order.
 class PreparedQueue {
  public:

@@ -165,8 +165,9 @@ struct FrameProcessor::Impl {
     previous_depth.resize(calibrations.size());
   }
 
-  // The voxel grid and the clustering (no state across frame sets: Prepare
-  // runs them, ahead of the feedback loop); false when --until stops there.
+  // The voxel grid and the clustering (no state across frame sets, so
+  // PrepareAhead or Finish runs them, whichever comes first); false when
+  // --until stops there.
   bool Downsample(VoxelGrid* grid, EuclideanClusterer* clusters_of, const Cloud& cloud,
                   Cloud* down, Clusters* clusters, FrameOutput* out);
   // Optical flow of every view (sec. 2.1), pushed every frame set so that the
