@@ -4,6 +4,9 @@
 # corpus in fuzz/corpus/<target>/ (new inputs go to build-fuzz/corpus/, never
 # into the repository). Exit 1 when a target finds a crash; the reproducer is
 # left in build-fuzz/findings/.
+# MKPOSE_FUZZ_SEED fixes libFuzzer's random seed (scripts/test.sh sets 1, so a
+# CI run repeats the mutations a local run made instead of drawing new ones);
+# unset, every run draws its own.
 # Usage: scripts/fuzz.sh [SECONDS] [TARGET...]   (targets: pnm yaml index vicon_csv pcd)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -19,6 +22,8 @@ fi
 cmake --build "$build" -j "${MKPOSE_JOBS:-2}" --target $(printf 'fuzz_%s ' "${targets[@]}")
 mkdir -p "$build/findings"
 status=0
+seed=()
+[ -n "${MKPOSE_FUZZ_SEED:-}" ] && seed=(-seed="$MKPOSE_FUZZ_SEED")
 for t in "${targets[@]}"; do
   corpus="$build/corpus/$t"
   mkdir -p "$corpus"
@@ -26,7 +31,7 @@ for t in "${targets[@]}"; do
   # -rss_limit_mb bounds the memory a malformed size field could ask for;
   # -timeout reports an input that hangs a reader as a finding.
   if "$build/fuzz/fuzz_$t" "$corpus" "$root/fuzz/corpus/$t" -max_total_time="$seconds" \
-      -rss_limit_mb=2048 -timeout=10 -max_len=65536 -print_final_stats=1 \
+      -rss_limit_mb=2048 -timeout=10 -max_len=65536 -print_final_stats=1 "${seed[@]}" \
       -artifact_prefix="$build/findings/${t}-" >"$log" 2>&1; then
     result="no findings"
   else

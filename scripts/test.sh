@@ -32,7 +32,9 @@ done
 
 if [ -x "$root/scripts/fuzz.sh" ]; then
   echo "== fuzz (a few seconds per reader)"
-  "$root/scripts/fuzz.sh" "${MKPOSE_FUZZ_SECONDS:-5}"
+  # A fixed seed: CI repeats the mutations that were run here before landing
+  # (new ones are for scripts/fuzz.sh without MKPOSE_FUZZ_SEED).
+  MKPOSE_FUZZ_SEED=${MKPOSE_FUZZ_SEED:-1} "$root/scripts/fuzz.sh" "${MKPOSE_FUZZ_SECONDS:-5}"
 fi
 
 if [ -x "$root/scripts/regression.sh" ]; then

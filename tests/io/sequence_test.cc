@@ -143,6 +143,8 @@ TEST(SequenceInfo, BadInputNamesFileAndKey) {
   EXPECT_THAT(InputErrorOf([&] { ReadSequenceInfo(yml); }), HasSubstr("top level is a list"));
   WriteText(yml, "s: 1\n...\n1");
   EXPECT_THAT(InputErrorOf([&] { ReadSequenceInfo(yml); }), HasSubstr("line 3: content after"));
+  WriteText(yml, "!Y - 32\n 42 -0\n#");
+  EXPECT_THAT(InputErrorOf([&] { ReadSequenceInfo(yml); }), HasSubstr("line 1: top level is a tagged node"));
   WriteText(yml, "---...-\n1");
   EXPECT_THAT(InputErrorOf([&] { ReadSequenceInfo(yml); }), HasSubstr("line 1: text after '---'"));
 }

@@ -39,8 +39,8 @@ YamlFile::YamlFile(const fs::path& file)
 // Every FORMAT.md file is one document with a map at the top level. OpenCV
 // 4.6 loops forever on some other shapes (found by fuzz_yaml: a top-level
 // block list " - x\n- y\n- z\n", content after a "..." end marker, text
-// after "---" on its line), so those
-// are refused before OpenCV sees them.
+// after "---" on its line, a tagged top-level node "!Y - 3\n -\n#"), so
+// those are refused before OpenCV sees them.
 void CheckOneTopLevelMap(const std::string& text, const fs::path& name) {
   size_t pos = 0;
   int line = 0;
@@ -67,6 +67,9 @@ void CheckOneTopLevelMap(const std::string& text, const fs::path& name) {
       } else if (!start_marker && text[first] != '%' && !content) {
         if (text[first] == '-' || text[first] == '[')
           throw InputError(name, "top level is a list, not a map of keys");
+        if (text[first] == '!')
+          throw InputError(name, "line " + std::to_string(line) +
+                                     ": top level is a tagged node, not a map of keys");
         content = true;
       }
     }
