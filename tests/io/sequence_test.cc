@@ -145,6 +145,10 @@ TEST(SequenceInfo, BadInputNamesFileAndKey) {
   EXPECT_THAT(InputErrorOf([&] { ReadSequenceInfo(yml); }), HasSubstr("line 3: content after"));
   WriteText(yml, "!Y - 32\n 42 -0\n#");
   EXPECT_THAT(InputErrorOf([&] { ReadSequenceInfo(yml); }), HasSubstr("line 1: top level is a tagged node"));
+  WriteText(yml, "\xEF\xBB\xBF...-\n1");  // behind a byte order mark
+  EXPECT_THAT(InputErrorOf([&] { ReadSequenceInfo(yml); }), HasSubstr("line 1: text after '...'"));
+  WriteText(yml, " ...-\n \n [");  // indented
+  EXPECT_THAT(InputErrorOf([&] { ReadSequenceInfo(yml); }), HasSubstr("line 1: text after '...'"));
   WriteText(yml, "---...-\n1");
   EXPECT_THAT(InputErrorOf([&] { ReadSequenceInfo(yml); }), HasSubstr("line 1: text after '---'"));
 }

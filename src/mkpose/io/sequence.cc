@@ -39,10 +39,11 @@ YamlFile::YamlFile(const fs::path& file)
 // Every FORMAT.md file is one document with a map at the top level. OpenCV
 // 4.6 loops forever on some other shapes (found by fuzz_yaml: a top-level
 // block list " - x\n- y\n- z\n", content after a "..." end marker, text
-// after "---" on its line, a tagged top-level node "!Y - 3\n -\n#"), so
-// those are refused before OpenCV sees them.
+// after "---" on its line, a tagged top-level node "!Y - 3\n -\n#"; each also
+// behind a byte order mark), so those are refused before OpenCV sees them.
 void CheckOneTopLevelMap(const std::string& text, const fs::path& name) {
-  size_t pos = 0;
+  // After a UTF-8 byte order mark, as WithOpenCvDirective() reads it.
+  size_t pos = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
   int line = 0;
   bool content = false, ended = false;
   while (pos < text.size()) {
@@ -51,11 +52,12 @@ void CheckOneTopLevelMap(const std::string& text, const fs::path& name) {
     ++line;
     const size_t first = text.find_first_not_of(" \t\r", pos);
     if (first < end && text[first] != '#') {
-      const bool start_marker = first == pos && text.compare(pos, 3, "---") == 0;
-      const bool end_marker = first == pos && text.compare(pos, 3, "...") == 0;
-      if ((start_marker || end_marker) && text.find_first_not_of(" \t\r", pos + 3) < end)
+      // Markers count indented too: OpenCV reads " ...-" as one (and hangs).
+      const bool start_marker = text.compare(first, 3, "---") == 0;
+      const bool end_marker = text.compare(first, 3, "...") == 0;
+      if ((start_marker || end_marker) && text.find_first_not_of(" \t\r", first + 3) < end)
         throw InputError(name, "line " + std::to_string(line) + ": text after '" +
-                                   text.substr(pos, 3) + "'");
+                                   text.substr(first, 3) + "'");
       if (ended)
         throw InputError(name, "line " + std::to_string(line) +
                                    ": content after the document end marker '...'");
