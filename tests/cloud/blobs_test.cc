@@ -107,6 +107,38 @@ TEST(BlobTracker, PersonBecomesHumanCabinetNever) {
   EXPECT_EQ(tracker.num_humans(), 1);
 }
 
+// Features made beforehand (the pipeline makes them on whichever thread has
+// time) track exactly as the tracker's own; a count that does not match the
+// clusters is refused.
+TEST(BlobTracker, GivenFeaturesTrackAsItsOwn) {
+  std::mt19937 rng(4);
+  BlobTracker own{BlobTrackerOptions()}, given{BlobTrackerOptions()};
+  for (int f = 0; f < 20; ++f) {
+    testing::PersonPose pose;
+    pose.root = {0.02 * f, -0.5, 0};
+    std::vector<Eigen::Vector3f> points = PersonSurface(pose, 2000, &rng);
+    auto cabinet = BoxSurface({-2.3f, 0.5f, 0}, {-1.8f, 1.3f, 1.8f}, 1500, &rng);
+    const int person_n = static_cast<int>(points.size());
+    points.insert(points.end(), cabinet.begin(), cabinet.end());
+    Clusters clusters(2);
+    for (int i = 0; i < static_cast<int>(points.size()); ++i)
+      clusters[i < person_n ? 0 : 1].push_back(i);
+    std::vector<BlobFeatures> features;
+    for (const auto& c : clusters) features.push_back(ComputeBlobFeatures(points, c, true));
+    const auto& a = own.Update(points, clusters);
+    const auto& b = given.Update(points, clusters, &features);
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t k = 0; k < a.size(); ++k) {
+      EXPECT_EQ(a[k].track_id, b[k].track_id) << "frame " << f;
+      EXPECT_EQ(a[k].human, b[k].human) << "frame " << f;
+      EXPECT_EQ(a[k].features.hull_volume_m3, b[k].features.hull_volume_m3);
+    }
+  }
+  EXPECT_EQ(given.num_humans(), 1);
+  const std::vector<BlobFeatures> one(1);
+  EXPECT_THROW(given.Update({{0, 0, 0}}, {{0}, {0}}, &one), std::invalid_argument);
+}
+
 TEST(BlobTracker, TracksDieAfterMaxMissed) {
   BlobTrackerOptions o;
   o.max_missed = 2;

@@ -1,5 +1,7 @@
 #include "mkpose/cloud/blobs.h"
 
+#include <stdexcept>
+
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/surface/convex_hull.h>
@@ -227,14 +229,19 @@ bool BlobTracker::LooksHuman(const TrackState& t) const {
 }
 
 const std::vector<TrackedBlob>& BlobTracker::Update(
-    const std::vector<Eigen::Vector3f>& points, const Clusters& clusters) {
+    const std::vector<Eigen::Vector3f>& points, const Clusters& clusters,
+    const std::vector<BlobFeatures>* features) {
   const int nb = static_cast<int>(clusters.size());
   const int nt = static_cast<int>(tracks_.size());
+  if (features != nullptr && static_cast<int>(features->size()) != nb)
+    throw std::invalid_argument("BlobTracker::Update: " + std::to_string(features->size()) +
+                                " features for " + std::to_string(nb) + " clusters");
   blobs_.assign(nb, TrackedBlob());
   for (int b = 0; b < nb; ++b) {
     blobs_[b].cluster = b;
     blobs_[b].indices = clusters[b];
-    blobs_[b].features = ComputeBlobFeatures(points, clusters[b], true);
+    blobs_[b].features =
+        features ? (*features)[b] : ComputeBlobFeatures(points, clusters[b], true);
   }
   // 1. Greedy one-to-one association by centroid distance within the gate
   //    (ties by track id, then cluster index: deterministic).

@@ -112,8 +112,12 @@ class BlobTracker {
   explicit BlobTracker(const BlobTrackerOptions& options);
   // One frame set: the clusters of `points` (as EuclideanClusterer gives them).
   // Returns one TrackedBlob per cluster, in cluster order. Deterministic.
+  // `features` (optional): ComputeBlobFeatures(points, clusters[b]) of each
+  // cluster, made beforehand (they depend on that frame set alone; the
+  // pipeline makes them on whichever thread has time).
   const std::vector<TrackedBlob>& Update(const std::vector<Eigen::Vector3f>& points,
-                                         const Clusters& clusters);
+                                         const Clusters& clusters,
+                                         const std::vector<BlobFeatures>* features = nullptr);
   const std::vector<TrackedBlob>& blobs() const { return blobs_; }
   // Live tracks, by id.
   const std::vector<TrackState>& tracks() const { return tracks_; }

@@ -165,18 +165,20 @@ struct FrameProcessor::Impl {
     previous_depth.resize(calibrations.size());
   }
 
-  // The voxel grid and the clustering (no state across frame sets, so
-  // PrepareAhead or Finish runs them, whichever comes first); false when
-  // --until stops there.
+  // The voxel grid, the clustering and each cluster's features (no state
+  // across frame sets, so PrepareAhead or Finish runs them, whichever comes
+  // first); false when --until stops there.
   bool Downsample(VoxelGrid* grid, EuclideanClusterer* clusters_of, const Cloud& cloud,
-                  Cloud* down, Clusters* clusters, FrameOutput* out);
+                  Cloud* down, Clusters* clusters, std::vector<BlobFeatures>* features,
+                  FrameOutput* out);
   // Optical flow of every view (sec. 2.1), pushed every frame set so that the
   // chain from the previous posture's frame to this one exists. In Finish,
   // on the thread that votes: the chains advance in frame-set order there,
   // and the preparing thread, which reads and decodes, is the busier one.
   void PushFlows(PreparedFrame* p, int threads, FrameOutput* out);
   // From the blob tracker on: shared by raw and foreground-only sequences.
-  void ProcessBlobs(const Cloud& down, const Clusters& clusters, const FrameSet* set,
+  void ProcessBlobs(const Cloud& down, const Clusters& clusters,
+                    const std::vector<BlobFeatures>& features, const FrameSet* set,
                     const std::vector<ImageF>* depths, const std::vector<FlowChain>* flow_chains,
                     bool keep, FrameOutput* out);
 };
@@ -193,8 +195,9 @@ struct PreparedFrame {
   FrameOutput out;  // counts and the per-view stages' times so far
   std::vector<ImageF> depths;
   Cloud cloud;
-  Cloud down;  // the voxel grid's cloud and its clusters
+  Cloud down;  // the voxel grid's cloud, its clusters and their features
   Clusters clusters;
+  std::vector<BlobFeatures> features;
   bool downsampled = false;      // down and clusters are made (PrepareAhead)
   std::vector<ImageU8> greys;   // per view, for the flow (empty: no colour)
   bool stopped = false;          // --until stopped before the blob tracker
@@ -272,7 +275,7 @@ void FrameProcessor::PrepareAhead(PreparedFrame& prepared) {
   Stopwatch total;
   p->downsampled = true;
   if (!m.Downsample(&m.voxel_ahead, &m.clusterer_ahead, p->cloud, &p->down, &p->clusters,
-                    &p->out))
+                    &p->features, &p->out))
     p->stopped = true;
   p->prepare_ms += total.ElapsedMs();
 }
@@ -283,14 +286,16 @@ FrameOutput FrameProcessor::Finish(PreparedFrame& prepared, bool keep_details) {
   Stopwatch total;
   if (!p->stopped && !p->downsampled) {
     p->downsampled = true;
-    if (!m.Downsample(&m.voxel, &m.clusterer, p->cloud, &p->down, &p->clusters, &p->out))
+    if (!m.Downsample(&m.voxel, &m.clusterer, p->cloud, &p->down, &p->clusters, &p->features,
+                      &p->out))
       p->stopped = true;
   }
   FrameOutput out = std::move(p->out);
   if (!p->stopped) {
     if (m.mvs_on && m.until == kUntilAll)
       m.PushFlows(p, std::max(1, m.options.threads - 1), &out);
-    m.ProcessBlobs(p->down, p->clusters, &p->set, &p->depths, &m.flows, keep_details, &out);
+    m.ProcessBlobs(p->down, p->clusters, p->features, &p->set, &p->depths, &m.flows,
+                   keep_details, &out);
     if (m.mvs_on) {
       for (size_t k = 0; k < p->depths.size(); ++k)
         if (!p->depths[k].empty()) m.previous_depth[k] = std::move(p->depths[k]);
@@ -324,8 +329,9 @@ FrameOutput FrameProcessor::ProcessForeground(int index, double host_time,
   }
   Cloud down;
   Clusters clusters;
-  if (m.Downsample(&m.voxel, &m.clusterer, cloud, &down, &clusters, &out))
-    m.ProcessBlobs(down, clusters, nullptr, nullptr, nullptr, keep_details, &out);
+  std::vector<BlobFeatures> features;
+  if (m.Downsample(&m.voxel, &m.clusterer, cloud, &down, &clusters, &features, &out))
+    m.ProcessBlobs(down, clusters, features, nullptr, nullptr, nullptr, keep_details, &out);
   out.total_ms = total.ElapsedMs();
   return out;
 }
@@ -352,7 +358,7 @@ void FrameProcessor::Impl::PushFlows(PreparedFrame* p, int threads, FrameOutput*
 
 bool FrameProcessor::Impl::Downsample(VoxelGrid* grid, EuclideanClusterer* clusters_of,
                                       const Cloud& cloud, Cloud* down, Clusters* clusters,
-                                      FrameOutput* out) {
+                                      std::vector<BlobFeatures>* features, FrameOutput* out) {
   Stopwatch clock;
   grid->Filter(cloud, down);
   out->cloud_points = static_cast<int64_t>(down->size());
@@ -363,16 +369,23 @@ bool FrameProcessor::Impl::Downsample(VoxelGrid* grid, EuclideanClusterer* clust
   clusters_of->Extract(down->xyz, clusters);
   out->clusters = static_cast<int>(clusters->size());
   out->stage_ms[kStageCluster] = clock.ElapsedMs();
-  return until != kUntilCluster;
+  if (until == kUntilCluster) return false;
+  // The blob stage's share that needs this frame set only (the hull is most of it).
+  clock.Restart();
+  features->clear();
+  for (const auto& c : *clusters) features->push_back(ComputeBlobFeatures(down->xyz, c, true));
+  out->stage_ms[kStageBlobs] += clock.ElapsedMs();
+  return true;
 }
 
 void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clusters,
+                                        const std::vector<BlobFeatures>& features,
                                         const FrameSet* set,
                                         const std::vector<ImageF>* depths,
                                         const std::vector<FlowChain>* flow_chains, bool keep,
                                         FrameOutput* out) {
   Stopwatch clock;
-  const std::vector<TrackedBlob>& blobs = blob_tracker.Update(down.xyz, clusters);
+  const std::vector<TrackedBlob>& blobs = blob_tracker.Update(down.xyz, clusters, &features);
   // One posture per human track; a merged blob (people in contact) is split
   // into its tracks' parts.
   struct Part {
@@ -394,7 +407,7 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
   std::sort(parts.begin(), parts.end(),
             [](const Part& a, const Part& b) { return a.track < b.track; });
   out->humans = static_cast<int>(parts.size());
-  out->stage_ms[kStageBlobs] = clock.ElapsedMs();
+  out->stage_ms[kStageBlobs] += clock.ElapsedMs();
   if (until == kUntilBlobs) return;
 
   // Trackers of tracks that are gone are forgotten.
