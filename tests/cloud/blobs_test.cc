@@ -82,20 +82,28 @@ TEST(BlobFeatures, PersonInHumanRangesBoxIsTooFull) {
   EXPECT_GT(c.hull_volume_m3 / c.axis_lengths_m.prod(), o.human_max_fill);
 }
 
+// A person walking along x (cluster 0) and a cabinet (cluster 1).
+void PersonAndCabinet(double x, int person_points, int cabinet_points, std::mt19937* rng,
+                      std::vector<Eigen::Vector3f>* points, Clusters* clusters) {
+  testing::PersonPose pose;
+  pose.root = {x, -0.5, 0};
+  *points = PersonSurface(pose, person_points, rng);
+  auto cabinet = BoxSurface({-2.3f, 0.5f, 0}, {-1.8f, 1.3f, 1.8f}, cabinet_points, rng);
+  const int person_n = static_cast<int>(points->size());
+  points->insert(points->end(), cabinet.begin(), cabinet.end());
+  clusters->assign(2, {});
+  for (int i = 0; i < static_cast<int>(points->size()); ++i)
+    (*clusters)[i < person_n ? 0 : 1].push_back(i);
+}
+
 TEST(BlobTracker, PersonBecomesHumanCabinetNever) {
   std::mt19937 rng(3);
   BlobTracker tracker{BlobTrackerOptions()};
   int first_human = -1;
   for (int f = 0; f < 30; ++f) {
-    testing::PersonPose pose;
-    pose.root = {0.01 * f, -0.5, 0};
-    std::vector<Eigen::Vector3f> points = PersonSurface(pose, 2500, &rng);
-    auto cabinet = BoxSurface({-2.3f, 0.5f, 0}, {-1.8f, 1.3f, 1.8f}, 2500, &rng);
-    const int person_n = static_cast<int>(points.size());
-    points.insert(points.end(), cabinet.begin(), cabinet.end());
-    Clusters clusters(2);
-    for (int i = 0; i < static_cast<int>(points.size()); ++i)
-      clusters[i < person_n ? 0 : 1].push_back(i);
+    std::vector<Eigen::Vector3f> points;
+    Clusters clusters;
+    PersonAndCabinet(0.01 * f, 2500, 2500, &rng, &points, &clusters);
     const auto& blobs = tracker.Update(points, clusters);
     ASSERT_EQ(blobs.size(), 2u);
     EXPECT_EQ(blobs[0].track_id, 1);
@@ -114,15 +122,9 @@ TEST(BlobTracker, GivenFeaturesTrackAsItsOwn) {
   std::mt19937 rng(4);
   BlobTracker own{BlobTrackerOptions()}, given{BlobTrackerOptions()};
   for (int f = 0; f < 20; ++f) {
-    testing::PersonPose pose;
-    pose.root = {0.02 * f, -0.5, 0};
-    std::vector<Eigen::Vector3f> points = PersonSurface(pose, 2000, &rng);
-    auto cabinet = BoxSurface({-2.3f, 0.5f, 0}, {-1.8f, 1.3f, 1.8f}, 1500, &rng);
-    const int person_n = static_cast<int>(points.size());
-    points.insert(points.end(), cabinet.begin(), cabinet.end());
-    Clusters clusters(2);
-    for (int i = 0; i < static_cast<int>(points.size()); ++i)
-      clusters[i < person_n ? 0 : 1].push_back(i);
+    std::vector<Eigen::Vector3f> points;
+    Clusters clusters;
+    PersonAndCabinet(0.02 * f, 2000, 1500, &rng, &points, &clusters);
     std::vector<BlobFeatures> features;
     for (const auto& c : clusters) features.push_back(ComputeBlobFeatures(points, c, true));
     const auto& a = own.Update(points, clusters);
