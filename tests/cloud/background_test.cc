@@ -289,8 +289,8 @@ TEST(MinimumBackground, VectorPassIsThePixelPass) {
   }
   std::printf("pixels taken four at a time: %.1f%% of the frames after 64\n",
               100.0 * vector_pixels / (76.0 * 320 * 240));
-  // Settled walls and floor go four at a time where a block has no edge pixel
-  // (36% of this rig's pixels before the edges are put in, 20% after).
+  // The lanes carry a good part of the pass (settled walls and floor in
+  // blocks without an edge pixel), or the comparison above proves little.
   EXPECT_GT(vector_pixels, 76 * 320 * 240 / 6);
   EXPECT_GT(edge_pixels, 10000);
 }

@@ -48,6 +48,15 @@ TEST(Body, LabelsAndInvalidEdges) {
   EXPECT_TRUE(EdgeInvalid(LabelOf(0, kLHand), LabelOf(0, kPelvis)));  // hand on hip
   EXPECT_TRUE(EdgeInvalid(LabelOf(0, kRHand), LabelOf(1, kRHand)));   // handshake
   EXPECT_FALSE(EdgeInvalid(0, LabelOf(0, kHead)));                    // unknown
+  // The bit table says what SegmentsCompatible says, for every pair of
+  // segments of one subject and of two.
+  for (int a = 1; a <= kNumSegments; ++a)
+    for (int b = 1; b <= kNumSegments; ++b) {
+      EXPECT_EQ(EdgeInvalid(LabelOf(0, a), LabelOf(0, b)), !SegmentsCompatible(a, b))
+          << a << " " << b;
+      EXPECT_EQ(EdgeInvalid(LabelOf(2, a), LabelOf(2, b)), !SegmentsCompatible(a, b));
+      EXPECT_TRUE(EdgeInvalid(LabelOf(0, a), LabelOf(1, b)));
+    }
 }
 
 }  // namespace

@@ -190,34 +190,6 @@ TEST(PushAll, SameResultWithOneOrSeveralThreads) {
 }  // namespace
 }  // namespace mkpose
 
-namespace mkpose {
-namespace {
-
-// The pipeline votes with a snapshot while the next frame sets are pushed.
-TEST(FlowChain, SnapshotMovesAsTheChainDidAndStaysWhileTheChainGoesOn) {
-  constexpr int kSW = 160, kSH = 120;
-  FlowChain chain{FlowOptions()};
-  for (int k = 0; k < 3; ++k) chain.Push(k, test::TexturedFrame(kSW, kSH, 2.0 * k, 1.0 * k));
-  const FlowChain snap = chain.Snapshot();
-  Eigen::Vector2f at_chain(80, 60), at_snap(80, 60);
-  ASSERT_EQ(chain.Move(0, &at_chain), 2);
-  ASSERT_EQ(snap.Move(0, &at_snap), 2);
-  EXPECT_EQ(at_chain, at_snap);
-  EXPECT_NEAR(at_snap.x(), 84.0f, 1.0f);  // 2 px/frame right, 1 px/frame down
-  EXPECT_NEAR(at_snap.y(), 62.0f, 1.0f);
-  chain.Push(3, test::TexturedFrame(kSW, kSH, 6.0, 3.0));
-  EXPECT_EQ(snap.latest_frame(), 2);
-  EXPECT_EQ(chain.latest_frame(), 3);
-  Eigen::Vector2f again(80, 60);
-  EXPECT_EQ(snap.Move(0, &again), 2);
-  EXPECT_EQ(again, at_snap);
-  FlowChain pushed = chain.Snapshot();
-  EXPECT_THROW(pushed.Push(4, test::TexturedFrame(kSW, kSH, 8.0, 4.0)), std::logic_error);
-}
-
-}  // namespace
-}  // namespace mkpose
-
 #include "mkpose/geometry/camera.h"
 
 namespace mkpose {

@@ -231,15 +231,27 @@ TEST(MultiViewVoter, VoteExcessDropsVotesForFarCapsules) {
   EXPECT_THROW(MultiViewVoter{bad}, OptionError);
 }
 
+// The tie scene seen by three cameras, camera 2 a copy of camera 0: two votes
+// for a's segment (left forearm) against one for b's, while b's capsule is the
+// closer one in 3D.
+struct TwoToOne {
+  const TieScene scene;
+  Rig rig{3, 1};
+  SubjectCapsules capsules;
+  TwoToOne() {
+    rig.cameras[2].rgb_from_world = CameraFromWorld(0);
+    capsules.capsules.push_back(Capsule({-0.1, 0.5, 2}, {0.1, 0.5, 2}, 0.05, kLForearm));
+    capsules.capsules.push_back(Capsule({-0.1, 0.1, 2}, {0.1, 0.1, 2}, 0.05, kRForearm));
+  }
+};
+
 TEST(MultiViewVoter, MajorityBeatsTheCloserSegment) {
   // Camera 0 and a copy of it vote for a's segment, camera 1 for b's: two to one,
   // whatever the 3D distances.
-  const TieScene scene;
-  Rig rig(3, 1);
-  rig.cameras[2].rgb_from_world = CameraFromWorld(0);
-  SubjectCapsules s;
-  s.capsules.push_back(Capsule({-0.1, 0.5, 2}, {0.1, 0.5, 2}, 0.05, kLForearm));
-  s.capsules.push_back(Capsule({-0.1, 0.1, 2}, {0.1, 0.1, 2}, 0.05, kRForearm));
+  const TwoToOne t;
+  const TieScene& scene = t.scene;
+  const Rig& rig = t.rig;
+  const SubjectCapsules& s = t.capsules;
   MultiViewVoter voter(ImageOnly());
   voter.SetPrevious(rig.cameras, 0, 1, scene.previous, scene.labels, {}, {s});
   const VoteResult r = voter.Vote({scene.p}, {});
@@ -251,12 +263,10 @@ TEST(MultiViewVoter, MajorityBeatsTheCloserSegment) {
 // (two forearms: a contact) leave the point unlabelled instead of letting the
 // majority win; votes for adjacent segments are still a majority vote.
 TEST(MultiViewVoter, ContestedVotesCanLeaveThePointUnlabelled) {
-  const TieScene scene;
-  Rig rig(3, 1);
-  rig.cameras[2].rgb_from_world = CameraFromWorld(0);
-  SubjectCapsules s;
-  s.capsules.push_back(Capsule({-0.1, 0.5, 2}, {0.1, 0.5, 2}, 0.05, kLForearm));
-  s.capsules.push_back(Capsule({-0.1, 0.1, 2}, {0.1, 0.1, 2}, 0.05, kRForearm));
+  const TwoToOne t;
+  const TieScene& scene = t.scene;
+  const Rig& rig = t.rig;
+  const SubjectCapsules& s = t.capsules;
   for (bool on : {false, true}) {
     VoteOptions options = ImageOnly();
     options.contested_unlabelled = on;

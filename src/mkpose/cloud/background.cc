@@ -1,6 +1,8 @@
 #include "mkpose/cloud/background.h"
 
-#include <emmintrin.h>  // SSE2, part of x86-64
+#if defined(__SSE2__)
+#include <emmintrin.h>  // SSE2: part of every x86-64
+#endif
 
 #include <algorithm>
 #include <cmath>
@@ -102,9 +104,8 @@ void MinimumBackground::CheckSize(const ImageF& depth_m) const {
 
 void MinimumBackground::Settle(int i) const {
   const PixelState& s = state_[i];
-  const int scene_frames = options_.scene_frames > 0 ? options_.scene_frames : 256;
   const_cast<uint8_t&>(settled_[i]) =
-      bg_n_[i] > 0 && (s.structural || s.scene_n >= scene_frames);
+      bg_n_[i] > 0 && (s.structural || s.scene_n >= SceneLimit());
 }
 
 void MinimumBackground::UpdatePixel(int i, float d, float margin, PixelState* s) const {
@@ -164,7 +165,7 @@ void MinimumBackground::Pass(const ImageF& depth_m, ImageU8* mask) const {
   uint8_t* status = status_.data();
   // Pass is const for Foreground(); only Update()/Apply() (kUpdate) write the state.
   PixelState* state = const_cast<PixelState*>(state_.data());
-  const int scene_frames = options_.scene_frames > 0 ? options_.scene_frames : 256;
+  const int scene_frames = SceneLimit();
   if (kClassify) {
     std::fill(status_.begin(), status_.end(), 0);
     candidates_.clear();
@@ -196,18 +197,19 @@ void MinimumBackground::Pass(const ImageF& depth_m, ImageU8* mask) const {
     }
     if (kUpdate) UpdatePixel(i, d, margin, &s);
   };
+  int i = 0;
+  vector_pixels_ = 0;
+#if defined(__SSE2__)
   // Four settled pixels at their background (or invalid): no candidate, and
   // the update is the running mean, the same float operations as
   // UpdatePixel's in SSE2 lanes (1 / m by division is the table's 1.f / m).
-  // The rest go one by one.
+  // The rest go one by one (and every pixel where SSE2 is not available).
   uint8_t* bg_n = const_cast<uint8_t*>(bg_n_.data());
   const __m128 v_zero = _mm_setzero_ps(), v_one = _mm_set1_ps(1.f);
   const __m128 v_k = _mm_set1_ps(k_margin), v_min = _mm_set1_ps(min_margin);
   const __m128 v_abs = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
   const __m128i v_cap = _mm_set1_epi8(static_cast<char>(kMaxMeanSamples));
   const __m128i v_one8 = _mm_set1_epi8(1);
-  int i = 0;
-  vector_pixels_ = 0;
   for (; options_.vector_pass && i + 4 <= n; i += 4) {
     uint32_t four;
     std::memcpy(&four, settled + i, 4);
@@ -249,6 +251,7 @@ void MinimumBackground::Pass(const ImageF& depth_m, ImageU8* mask) const {
     }
     for (int j = i; j < i + 4; ++j) pixel(j);
   }
+#endif
   for (; i < n; ++i) pixel(i);
   if (kClassify) Grow(depth_m, mask);
 }

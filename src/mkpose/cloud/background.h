@@ -203,6 +203,8 @@ class MinimumBackground {
   // four pixels at a time. Derived from the state by Settle().
   std::vector<uint8_t> settled_;
   void Settle(int i) const;
+  // scene_n from which a background is scene (beyond 255 when scene_frames is 0: never).
+  int SceneLimit() const { return options_.scene_frames > 0 ? options_.scene_frames : 256; }
   void UpdatePixel(int i, float d, float margin, PixelState* s) const;
   std::vector<float> inv_count_;  // 1 / n for the running means
   // Scratch of one pass (mutable: Foreground() is const): 1 clearly nearer,
@@ -211,8 +213,8 @@ class MinimumBackground {
   mutable std::vector<uint8_t> status_;
   mutable std::vector<int32_t> candidates_;
   mutable std::vector<int32_t> queue_;
-  mutable int nearer_seeds_ = 0;
-  mutable int64_t vector_pixels_ = 0;  // clearly-nearer seeds of the last pass
+  mutable int nearer_seeds_ = 0;       // clearly-nearer seeds of the last pass
+  mutable int64_t vector_pixels_ = 0;  // pixels the last pass took four at a time
   // Per pixel flags of the last frame set (still_): foreground, and
   // foreground while at an in-cell background (kept while the pixel is hidden
   // by a nearer surface or invalid); those of the frame set

@@ -92,7 +92,9 @@ void RadiusNeighbours::FindAll(std::vector<int>* offsets, std::vector<int>* targ
   // unsorted), found branch-free: every candidate is written and the end moves
   // on only for a neighbour. The squared distance is the one Find() tests and
   // its root the weight BuildNaiveGraph stores: sqrt of the same float is norm().
-  std::vector<int> row_offsets(n + 1, 0);
+  // The transpose has the same offsets (symmetric relation): rows are counted
+  // straight into *offsets.
+  std::vector<int>& row_offsets = *offsets;
   std::vector<int> row_targets;
   std::vector<float> row_weights;
   row_targets.reserve(static_cast<size_t>(n) * 20);
@@ -131,7 +133,6 @@ void RadiusNeighbours::FindAll(std::vector<int>* offsets, std::vector<int>* targ
   // sorted by target; the relation is symmetric (|p_j - p_i| is bit-identical
   // to |p_i - p_j| in IEEE arithmetic), so the transpose is the graph itself,
   // with the same offsets and each weight computed from its reversed pair.
-  *offsets = row_offsets;
   targets->resize(row_targets.size());
   weights->resize(row_targets.size());
   std::vector<int> fill(row_offsets.begin(), row_offsets.end() - 1);

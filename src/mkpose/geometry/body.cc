@@ -10,10 +10,6 @@ constexpr std::array<const char*, kNumJoints> kJointNames = {
     "Head",   "Neck",   "Torso",  "Pelvis",    "LShoulder", "LElbow", "LWrist",
     "LHand",  "RShoulder", "RElbow", "RWrist", "RHand",     "LHip",   "LKnee",
     "LAnkle", "LFoot",  "RHip",   "RKnee",     "RAnkle",    "RFoot"};
-// Parent of each segment, index = segment id.
-constexpr std::array<int, kNumSegments + 1> kParent = {
-    kNoSegment, kTorso,     kPelvis,   kNoSegment, kTorso,  kLUpperArm, kLForearm, kTorso,
-    kRUpperArm, kRForearm, kPelvis,   kLThigh,    kLShank, kPelvis,    kRThigh,   kRShank};
 }  // namespace
 
 const char* SegmentName(int segment) {
@@ -31,18 +27,12 @@ int JointFromName(const std::string& name) {
 }
 
 int ParentSegment(int segment) {
-  return segment >= 1 && segment <= kNumSegments ? kParent[segment] : kNoSegment;
+  return segment >= 1 && segment <= kNumSegments ? internal::kParentSegment[segment] : kNoSegment;
 }
 
 bool SegmentsCompatible(int a, int b) {
   if (a == b) return true;
   return ParentSegment(a) == b || ParentSegment(b) == a;
-}
-
-bool EdgeInvalid(int label_a, int label_b) {
-  if (label_a == 0 || label_b == 0) return false;
-  if (SubjectOfLabel(label_a) != SubjectOfLabel(label_b)) return true;
-  return !SegmentsCompatible(SegmentOfLabel(label_a), SegmentOfLabel(label_b));
 }
 
 }  // namespace mkpose

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <string>
 
 namespace mkpose {
@@ -70,9 +71,31 @@ constexpr int LabelOf(int subject, int segment) { return 16 * subject + segment;
 constexpr int SubjectOfLabel(int label) { return label / 16; }
 constexpr int SegmentOfLabel(int label) { return label % 16; }
 
+namespace internal {
+// Parent of each segment (index = segment id), the tree ParentSegment() gives.
+inline constexpr std::array<int, kNumSegments + 1> kParentSegment = {
+    kNoSegment, kTorso,     kPelvis,   kNoSegment, kTorso,  kLUpperArm, kLForearm, kTorso,
+    kRUpperArm, kRForearm, kPelvis,   kLThigh,    kLShank, kPelvis,    kRThigh,   kRShank};
+// Bit b of kCompatibleSegments[a]: SegmentsCompatible(a, b), a and b in 0..15.
+constexpr std::array<uint32_t, 16> CompatibleSegmentMasks() {
+  std::array<uint32_t, 16> m{};
+  for (int a = 0; a < 16; ++a)
+    for (int b = 0; b < 16; ++b)
+      if (a == b || kParentSegment[a] == b || kParentSegment[b] == a) m[a] |= 1u << b;
+  return m;
+}
+inline constexpr std::array<uint32_t, 16> kCompatibleSegments = CompatibleSegmentMasks();
+}  // namespace internal
+
 // FORMAT.md's rule: an edge between two labelled points is invalid when they
 // belong to different subjects or to segments neither the same nor adjacent.
-// Labels are LabelOf() values; 0 (unknown) is never invalid.
-bool EdgeInvalid(int label_a, int label_b);
+// Labels are LabelOf() values; 0 (unknown) is never invalid. Inline: the graph
+// refinement and the edge statistics ask it for every edge.
+inline bool EdgeInvalid(int label_a, int label_b) {
+  if (label_a == 0 || label_b == 0) return false;
+  if (SubjectOfLabel(label_a) != SubjectOfLabel(label_b)) return true;
+  return !((internal::kCompatibleSegments[SegmentOfLabel(label_a)] >>
+            SegmentOfLabel(label_b)) & 1u);
+}
 
 }  // namespace mkpose

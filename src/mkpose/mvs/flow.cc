@@ -84,7 +84,6 @@ cv::Rect Union(const cv::Rect& a, const cv::Rect& b) {
 struct FlowChain::Impl {
   FlowOptions options;
   cv::Ptr<cv::DISOpticalFlow> dis;
-  bool snapshot = false;  // made by Snapshot(): read-only
   std::deque<int64_t> ids;
   std::deque<RoiFlow> flows;  // at working size; flows[i]: ids[i] -> ids[i+1]
   cv::Mat last;               // last grey frame at working size
@@ -214,7 +213,6 @@ FlowChain& FlowChain::operator=(FlowChain&&) noexcept = default;
 
 void FlowChain::Push(int64_t frame_id, const ImageU8& grey, const PixelRect* roi) {
   Impl& m = *impl_;
-  if (m.snapshot) throw std::logic_error("FlowChain::Push on a snapshot");
   if (grey.empty() || (grey.channels != 1 && grey.channels != 3) ||
       grey.data.size() != static_cast<size_t>(grey.width) * grey.height * grey.channels)
     throw std::invalid_argument(
@@ -275,24 +273,6 @@ void FlowChain::Clear() {
   impl_->flows.clear();
   impl_->last.release();
   impl_->last_roi = cv::Rect();
-}
-
-FlowChain::FlowChain(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
-
-FlowChain FlowChain::Snapshot() const {
-  // The kept frames and flows, without the flow engine (a snapshot is never
-  // pushed); cv::Mat copies share the data, and flows are never written after Push.
-  auto c = std::make_unique<Impl>();
-  c->options = impl_->options;
-  c->ids = impl_->ids;
-  c->flows = impl_->flows;
-  c->width = impl_->width;
-  c->height = impl_->height;
-  c->sx = impl_->sx;
-  c->prescale_halvings = impl_->prescale_halvings;
-  c->sy = impl_->sy;
-  c->snapshot = true;
-  return FlowChain(std::move(c));
 }
 
 bool FlowChain::Has(int64_t frame_id) const { return impl_->IndexOf(frame_id) >= 0; }

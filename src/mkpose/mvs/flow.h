@@ -109,17 +109,12 @@ class FlowChain {
   int MoveAll(int64_t frame_id, std::vector<Eigen::Vector2f>* uv,
               std::vector<uint8_t>* valid) const;
 
-  // A read-only copy of the chain as it is now (its flow images are shared,
-  // not copied), which Move() and MoveAll() can use while this chain goes on
-  // being pushed in another thread. A snapshot cannot be pushed.
-  FlowChain Snapshot() const;
   // Flow image i of the chain (frame i -> i+1 of the kept frames) at full
   // resolution, 2 channels (du, dv) in pixels; for tests and plots.
   Image<float> FlowImage(int i) const;
 
  private:
   struct Impl;
-  explicit FlowChain(std::unique_ptr<Impl> impl);  // Snapshot(): no flow engine
   std::unique_ptr<Impl> impl_;
 };
 

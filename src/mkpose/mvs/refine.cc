@@ -1,7 +1,6 @@
 #include "mkpose/mvs/refine.h"
 
 #include <algorithm>
-#include <array>
 #include <limits>
 #include <stdexcept>
 
@@ -53,15 +52,6 @@ Graph RefineGraph(const Graph& naive, const std::vector<int>& labels,
   RefineStats s;
   const float inf = std::numeric_limits<float>::infinity();
   const bool incompatible_only = options.rule_c_other == "incompatible";
-  // EdgeInvalid() as a table: per segment, the mask of segments it may touch.
-  std::array<uint32_t, 16> compatible{};
-  for (int a = 0; a < 16; ++a)
-    for (int b = 0; b < 16; ++b)
-      if (SegmentsCompatible(a, b)) compatible[a] |= 1u << b;
-  auto invalid = [&compatible](int a, int b) {  // both labelled
-    return SubjectOfLabel(a) != SubjectOfLabel(b) ||
-           !((compatible[SegmentOfLabel(a)] >> SegmentOfLabel(b)) & 1u);
-  };
   for (int v = 0; v < n; ++v) {
     const int lv = labels[v];
     const int begin = naive.offsets[v], end = naive.offsets[v + 1];
@@ -91,7 +81,7 @@ Graph RefineGraph(const Graph& naive, const std::vector<int>& labels,
       if (lv != 0 && ln != 0) {
         // Rule a: "both ... labelled but not adjacent or do not belong to the same
         // segment" (different subjects too: FORMAT.md's invalid edge).
-        if (options.rule_a && invalid(lv, ln)) c = kRuleA;
+        if (options.rule_a && EdgeInvalid(lv, ln)) c = kRuleA;
       } else if (lv != 0) {
         // Rule b: "the vertex is labelled but its neighbour is unlabelled".
         if (options.rule_b) c = kRuleB;
@@ -103,7 +93,7 @@ Graph RefineGraph(const Graph& naive, const std::vector<int>& labels,
           other = inf;
           for (int f = begin; f < end; ++f) {
             const int lm = labels[naive.targets[f]];
-            if (lm != 0 && invalid(ln, lm)) other = std::min(other, naive.weights[f]);
+            if (lm != 0 && EdgeInvalid(ln, lm)) other = std::min(other, naive.weights[f]);
           }
         }
         if (naive.weights[e] > other) c = kRuleC;

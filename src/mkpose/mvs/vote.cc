@@ -105,6 +105,13 @@ using Projection = ImageProjection;
 
 bool HasDepth(const ImageF* depth) { return depth != nullptr && !depth->empty(); }
 
+// lround() for x > -0.5 without the libm call: the fraction x - trunc(x) is
+// exact in float.
+int RoundPixel(float x) {
+  const int i = static_cast<int>(x);
+  return x - static_cast<float>(i) >= 0.5f ? i + 1 : i;
+}
+
 // A camera's projection in single precision (the voting's pixel gates are
 // 15 px wide; float is ~1e-4 px from the double CameraModel::Project).
 struct FloatCamera {
@@ -179,13 +186,7 @@ std::vector<uint8_t> Visible(const std::vector<Eigen::Vector3f>& points,
       if (!(uv.x() > -0.5f && uv.y() > -0.5f && uv.x() < depth->width - 0.5f &&
             uv.y() < depth->height - 0.5f))
         continue;  // no evidence
-      // lround() for x > -0.5 without the libm call: the fraction x - trunc(x)
-      // is exact in float.
-      auto round = [](float x) {
-        const int i = static_cast<int>(x);
-        return x - static_cast<float>(i) >= 0.5f ? i + 1 : i;
-      };
-      const int u = round(uv.x()), v = round(uv.y());
+      const int u = RoundPixel(uv.x()), v = RoundPixel(uv.y());
       const float d = depth->at(u, v);
       // Invalid depth (shadow, edge) is no evidence of an occluder.
       if (d > 0 && d < z - tolerance) visible[i] = 0;

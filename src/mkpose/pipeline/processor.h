@@ -107,7 +107,8 @@ class FrameProcessor {
   // for the per-view stages (0: the options').
   PreparedFramePtr Prepare(FrameSet set, int threads = 0);
   // Optional, on Prepare's thread after Prepare: the stages that keep no state
-  // across frame sets (voxel grid, clustering), which Finish runs otherwise.
+  // across frame sets (voxel grid, clustering, blob features), which Finish
+  // runs otherwise.
   // A preparing thread ahead of Finish calls it to take work off the other
   // thread; the results are the same either way.
   void PrepareAhead(PreparedFrame& prepared);
