@@ -1,4 +1,4 @@
-// sequence.yml, kinect<k>.yml and vicon.yml through OpenCV FileStorage.
+// sequence.yml, kinect<k>.yml and vicon.yml through the YAML reader (yaml-cpp).
 #include <cstdint>
 #include <string>
 

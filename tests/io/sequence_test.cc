@@ -138,19 +138,56 @@ TEST(SequenceInfo, BadInputNamesFileAndKey) {
   EXPECT_THAT(InputErrorOf([&] { ReadSequenceInfo(yml); }), HasSubstr(yml.string()));
   WriteText(yml, "");
   EXPECT_THAT(InputErrorOf([&] { ReadSequenceInfo(yml); }), HasSubstr(yml.string()));
-  // OpenCV 4.6 never returns on this one (fuzz_yaml): refused first.
-  WriteText(yml, " - x\n- y\n- z\n");
+  WriteText(yml, "- x\n- y\n");
   EXPECT_THAT(InputErrorOf([&] { ReadSequenceInfo(yml); }), HasSubstr("top level is a list"));
   WriteText(yml, "s: 1\n...\n1");
-  EXPECT_THAT(InputErrorOf([&] { ReadSequenceInfo(yml); }), HasSubstr("line 3: content after"));
-  WriteText(yml, "!Y - 32\n 42 -0\n#");
-  EXPECT_THAT(InputErrorOf([&] { ReadSequenceInfo(yml); }), HasSubstr("line 1: top level is a tagged node"));
-  WriteText(yml, "\xEF\xBB\xBF...-\n1");  // behind a byte order mark
-  EXPECT_THAT(InputErrorOf([&] { ReadSequenceInfo(yml); }), HasSubstr("line 1: text after '...'"));
-  WriteText(yml, " ...-\n \n [");  // indented
-  EXPECT_THAT(InputErrorOf([&] { ReadSequenceInfo(yml); }), HasSubstr("line 1: text after '...'"));
-  WriteText(yml, "---...-\n1");
-  EXPECT_THAT(InputErrorOf([&] { ReadSequenceInfo(yml); }), HasSubstr("line 1: text after '---'"));
+  EXPECT_THAT(InputErrorOf([&] { ReadSequenceInfo(yml); }),
+              HasSubstr("does not hold exactly one YAML document"));
+  WriteText(yml, "kinects: 4\nsubjects: [ W\nname: x: y\n");
+  EXPECT_THAT(InputErrorOf([&] { ReadSequenceInfo(yml); }), HasSubstr("not valid YAML: line"));
+}
+
+// Each of these made OpenCV 4.6's FileStorage parser loop forever (found by
+// fuzz_yaml; the reader was OpenCV's then). Each must be an InputError naming
+// the file, and return.
+TEST(SequenceInfo, InputsThatHungOpenCvAreRefused) {
+  const fs::path dir = FreshDir("seqinfo_hangs");
+  const fs::path yml = dir / "sequence.yml";
+  for (const std::string& text :
+       {std::string(" - x\n- y\n- z\n"), std::string("s: 1\n...\n1"),
+        std::string("!Y - 32\n 42 -0\n#"), std::string("\xEF\xBB\xBF...-\n1"),
+        std::string(" ...-\n \n ["), std::string("---...-\n1"),
+        std::string(" \xFF\xFF\xFF\xFF\xFF\xFF\xFF\xFF\xFF\xFF:1.\n..*-\n\n1"),
+        // ...and these made yaml-cpp's LoadAll make empty documents forever.
+        std::string(",*1s"), std::string("%YAML:1.0\n,--\nserial: A\n")}) {
+    SCOPED_TRACE(text);
+    WriteText(yml, text);
+    EXPECT_THAT(InputErrorOf([&] { ReadSequenceInfo(yml); }), HasSubstr(yml.string()));
+  }
+}
+
+// PyYAML's default block style puts list items at the key's own indentation,
+// which OpenCV could not read; numbers as YAML's core schema writes them.
+TEST(SequenceInfo, ReadsBlockListsAtKeyIndentationAndYamlNumberForms) {
+  const fs::path dir = FreshDir("seqinfo_pyyaml");
+  const fs::path yml = dir / "sequence.yml";
+  WriteText(yml,
+            "%YAML 1.1\n---\nname: '007'\nkinects: +4\nsubjects:\n- Worker1\n- 42\n"
+            "depth_encoding: raw11_pgm\ncolor_encoding: bayer_grbg\n"
+            "depth_size:\n- 640\n- 480\ncolor_size: [640, 480]\nsynthetic: 1.0\n");
+  const SequenceInfo info = ReadSequenceInfo(yml);
+  EXPECT_EQ(info.name, "007");
+  EXPECT_EQ(info.kinects, 4);
+  EXPECT_EQ(info.subjects, (std::vector<std::string>{"Worker1", "42"}));
+  EXPECT_EQ(info.depth_width, 640);
+  EXPECT_TRUE(info.synthetic);
+  // A quoted number is a string, as in any YAML reader; 4.5 is no integer.
+  for (const char* kinects : {"'4'", "4.5", "4x", "99999999999999999999"}) {
+    SCOPED_TRACE(kinects);
+    WriteText(yml, std::string("kinects: ") + kinects + "\nsubjects: [ W ]\n");
+    EXPECT_THAT(InputErrorOf([&] { ReadSequenceInfo(yml); }),
+                HasSubstr("'kinects' is not an integer"));
+  }
 }
 
 void ExpectCalibrationNear(const KinectCalibration& a, const KinectCalibration& b) {
@@ -243,6 +280,19 @@ TEST(KinectCalibration, MissingKeyOrWrongShapeNamesFileAndKey) {
        "rgb_K"},
       {"depth_const_shift", "depth_const_shift: abc\n",
        "'depth_const_shift' is not an integer"},
+      {"rgb_K",
+       "rgb_K: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: 3d\n   data: [ 1., 0., 3., "
+       "0., 1., 2., 0., 0., 1. ]\n",
+       "'rgb_K' has 3 channels, expected 1"},
+      {"rgb_K",
+       "rgb_K: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 1., 0., 3., "
+       "0., '1.', 2., 0., 0., 1. ]\n",
+       "'rgb_K' has a non-numeric element"},
+      {"rgb_K",
+       "rgb_K: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 1., 0., 3., "
+       "0., .Nan, 2., 0., 0., 1. ]\n",
+       "'rgb_K' has a non-finite element"},
+      {"depth_ref_dist", "depth_ref_dist: -.inf\n", "'depth_ref_dist' is not finite"},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.key);
@@ -265,6 +315,18 @@ TEST(ViconCalibration, RoundTripKeepsHostTimePrecision) {
   EXPECT_TRUE(r.world_from_vicon.matrix().isApprox(c.world_from_vicon.matrix(), 1e-12));
   EXPECT_EQ(r.rate_hz, 120);
   EXPECT_NEAR(r.first_frame_host_time, c.first_frame_host_time, 1e-6);
+  // What a generic writer may put: plain lists for the matrices, numbers as
+  // 1.2e+2, .5 and 0.
+  WriteText(dir / "vicon.yml",
+            "world_from_vicon_R: [0., -1, 0, 1, 0., 0, 0, 0, 1.]\n"
+            "world_from_vicon_t: [.5, -2.5e-1, 1.0E+00]\nrate_hz: 1.2e+2\n"
+            "first_frame_host_time: 0.\n");
+  const ViconCalibration g = ReadViconCalibration(dir / "vicon.yml");
+  EXPECT_EQ(g.world_from_vicon.linear()(0, 1), -1.0);
+  EXPECT_EQ(g.world_from_vicon.linear()(1, 0), 1.0);
+  EXPECT_EQ(g.world_from_vicon.translation(), Eigen::Vector3d(0.5, -0.25, 1.0));
+  EXPECT_EQ(g.rate_hz, 120);
+  EXPECT_EQ(g.first_frame_host_time, 0);
   WriteText(dir / "vicon.yml", "%YAML:1.0\n---\nrate_hz: 100\n");
   EXPECT_THAT(InputErrorOf([&] { ReadViconCalibration(dir / "vicon.yml"); }),
               HasSubstr("missing key 'world_from_vicon_R'"));

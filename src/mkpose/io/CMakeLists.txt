@@ -1,6 +1,6 @@
 mkpose_module(io
-  SOURCES sequence.cc pnm.cc kinect.cc recording.cc vicon.cc pcd.cc
-  DEPS mkpose_geometry opencv_core opencv_imgproc)
+  SOURCES sequence.cc yaml.cc pnm.cc kinect.cc recording.cc vicon.cc pcd.cc
+  DEPS mkpose_geometry opencv_core opencv_imgproc yaml-cpp)
 
 # The io tests (and the benchmark) cross-check against the libraries' own versions (OpenCV's
 # projectPoints/undistortPoints, PCL's PCD reader and writer) without making

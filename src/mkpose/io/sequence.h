@@ -1,5 +1,5 @@
 // sequence.yml, calibration/kinect<k>.yml and calibration/vicon.yml
-// (FORMAT.md), read and written with OpenCV FileStorage.
+// (FORMAT.md), read with yaml-cpp and written with OpenCV FileStorage.
 #pragma once
 
 #include <Eigen/Core>

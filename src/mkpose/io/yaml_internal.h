@@ -1,5 +1,8 @@
-// Private to io/*.cc: typed, checked access to OpenCV FileStorage YAML. Every
-// failure is an InputError naming the file and the key.
+// Private to io/*.cc: typed, checked access to the YAML files of FORMAT.md.
+// Every failure is an InputError naming the file and the key. Read with
+// yaml-cpp (OpenCV 4.6's FileStorage parser never returns on some malformed
+// input, found by fuzz_yaml); written with OpenCV FileStorage, as FORMAT.md
+// says the files are.
 #pragma once
 
 #include <Eigen/Core>
@@ -8,6 +11,7 @@
 #include <opencv2/core/persistence.hpp>
 #include <string>
 #include <vector>
+#include <yaml-cpp/yaml.h>
 
 namespace mkpose::internal {
 
@@ -30,9 +34,11 @@ class YamlFile {
   const std::filesystem::path& name() const { return name_; }
 
  private:
-  cv::FileNode Node(const std::string& key) const;
+  YAML::Node Node(const std::string& key) const;
+  // The number in a plain scalar, or an InputError naming `key`.
+  double Number(const YAML::Node& n, const std::string& key, const char* what) const;
   std::filesystem::path name_;
-  cv::FileStorage fs_;
+  YAML::Node root_;
 };
 
 cv::FileStorage OpenForWrite(const std::filesystem::path& file);
