@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 
 #include "mkpose/eval/json.h"
 #include "sequences.h"
@@ -111,6 +112,24 @@ TEST_P(SelfContact, DISABLED_IssueFiguresRefinedGraphDropsInvalidEdgesAndImprove
   EXPECT_LT(r.mvs_extremities, r.naive_extremities);
 }
 
+// The voting and the refinement alone: fed the previous blob's truth labels
+// (mvs.label.previous_source = truth) instead of the fitted posture's, they
+// must cut most of the invalid edges at the contacts (at least 65%; what
+// remains is the transport's precision at the contact: the 15 px + 2 px per
+// flow frame gate, the 3 cm resampling) and keep nearly all valid ones. So a
+// change that breaks the voting shows here even while the posture feedback
+// hides it.
+TEST_P(SelfContact, GivenTruePreviousLabelsTheVoteCutsMostInvalidEdges) {
+  const fs::path seq = SyntheticSequence(GetParam(), 3.0);
+  const fs::path run = RunPipeline(seq, std::string(GetParam()) + "_truth_source",
+                                   {"mvs.label.previous_source=truth"});
+  const Json summary = ReadJsonFile(run / "summary.json");
+  const Json& g = summary["graph"];
+  ASSERT_TRUE(g.is_object());
+  EXPECT_LE(g["invalid_kept_pct"].AsNumber(), 35.0);
+  EXPECT_GE(g["valid_kept_pct"].AsNumber(), 99.0);
+}
+
 INSTANTIATE_TEST_SUITE_P(Scenarios, SelfContact, ::testing::Values("hand_on_hip", "arms_cross"));
 
 TEST(Mvs, NoWorseOnTPose) {
@@ -118,6 +137,38 @@ TEST(Mvs, NoWorseOnTPose) {
   const double with = ReadJsonFile(RunPipeline(seq, "tpose_mvs_cmp") / "summary.json")["error_truth_m"]["median"].AsNumber();
   const double without = ReadJsonFile(RunPipeline(seq, "tpose_naive_cmp", {"mvs.enabled=false"}) / "summary.json")["error_truth_m"]["median"].AsNumber();
   EXPECT_LE(with, without + 0.005);  // 5 mm: the quantile resolution is 0.1 mm
+}
+
+// Truth as the previous labels needs truth label images: refused up front,
+// naming the option, with no results folder left behind.
+TEST(Mvs, TruthSourceWithoutTruthLabelsIsAnOptionError) {
+  const fs::path seq = SyntheticSequence("tpose", 1.0);
+  const fs::path real = fs::path(MKPOSE_TEST_DATA_DIR) / "runs" / "no_truth_labels";
+  fs::remove_all(real);
+  fs::create_directories(real);
+  for (const auto& e : fs::directory_iterator(seq))
+    if (e.path().filename() != "truth" && e.path().filename() != "sequence.yml")
+      fs::create_directory_symlink(fs::absolute(e.path()), real / e.path().filename());
+  std::string yml = ReadFile(seq / "sequence.yml");
+  const size_t at = yml.find("synthetic: 1");
+  ASSERT_NE(at, std::string::npos) << yml;
+  yml.replace(at, 12, "synthetic: 0");
+  std::ofstream(real / "sequence.yml") << yml;
+  const fs::path out = fs::path(MKPOSE_TEST_DATA_DIR) / "runs" / "no_truth_labels_out";
+  fs::remove_all(out);
+  std::string text;
+  EXPECT_EQ(RunMkpose("run " + real.string() + " --out " + out.string() +
+                          " --quiet --set mvs.label.previous_source=truth",
+                      &text),
+            1)
+      << text;
+  EXPECT_NE(text.find("mvs.label.previous_source"), std::string::npos) << text;
+  EXPECT_NE(text.find("truth/ label images"), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(out));
+  // The same sequence runs with the posture's labels (the default).
+  EXPECT_EQ(RunMkpose("run " + real.string() + " --out " + out.string() + " --quiet", &text),
+            0)
+      << text;
 }
 
 TEST(Mvs, ReportShowsBothRunsSideBySide) {

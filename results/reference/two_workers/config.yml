@@ -142,6 +142,7 @@ options:
   mvs.label.capsule_scale: 1
   mvs.label.contested: axis
   mvs.label.previous_votes: fill_and_keep
+  mvs.label.previous_source: posture
   mvs.refine.combine: union
   mvs.refine.rule_a: true
   mvs.refine.rule_b: true

@@ -26,6 +26,11 @@ void LabelOptions::Register(OptionRegistry* r, const std::string& prefix) {
          "no capsule contains a point), fill_and_keep (also where the capsule's segment "
          "is not the same or adjacent)",
          {"off", "fill", "fill_and_keep"});
+  r->Add(prefix + ".previous_source", &previous_source,
+         "previous points' labels: posture (the previous posture's capsules, sec. 2.1) "
+         "or truth (their truth labels: a diagnostic of the voting alone, synthetic "
+         "sequences only)",
+         {"posture", "truth"});
 }
 
 bool LabelOptions::Check(std::string* why) const {
@@ -36,6 +41,8 @@ bool LabelOptions::Check(std::string* why) const {
   MKPOSE_CHECK_OPTION(previous_votes == "off" || previous_votes == "fill" ||
                           previous_votes == "fill_and_keep",
                       previous_votes, "off, fill or fill_and_keep");
+  MKPOSE_CHECK_OPTION(previous_source == "posture" || previous_source == "truth",
+                      previous_source, "posture or truth");
   return true;
 }
 

@@ -58,6 +58,13 @@ struct LabelOptions {
   // (hand_on_hip), 76-83% -> 62-71% (arms_cross), valid edges kept 97.9-98.6%
   // -> 98.5-99.5%; "fill" alone: 71% on hand_on_hip seed 1.
   std::string previous_votes = "fill_and_keep";
+  // Where the previous blob's labels come from. "posture" (sec. 2.1): the
+  // previous posture's shape model, as above. "truth": the previous blob's
+  // truth labels (synthetic sequences with truth/ label images only), a
+  // diagnostic that takes the fitted posture out of the feedback loop and
+  // measures the voting and the refinement alone: what they can do given
+  // right labels one frame set earlier.
+  std::string previous_source = "posture";
   void Register(OptionRegistry* registry, const std::string& prefix);
   bool Check(std::string* why) const;
 };

@@ -49,6 +49,9 @@ PipelineOptions& PipelineOptions::operator=(const PipelineOptions& other) {
 }
 PipelineOptions::~PipelineOptions() = default;
 bool PipelineOptions::mvs_enabled() const { return impl_->mvs.enabled; }
+bool PipelineOptions::mvs_needs_truth_labels() const {
+  return impl_->mvs.enabled && impl_->mvs.label.previous_source == "truth";
+}
 
 void PipelineOptions::Bind() {
   registry_ = std::make_unique<OptionRegistry>();
@@ -139,6 +142,8 @@ struct FrameProcessor::Impl {
     // The MVS's projections of these points into each camera then (empty: no
     // vote), reused by the next vote: the same points in the same cameras.
     std::vector<CameraProjections> projections;
+    // Their truth labels (mvs.label.previous_source = truth only).
+    std::vector<int> truth;
   };
   std::map<int, Previous> previous;
   std::vector<ImageF> previous_depth;  // per view, for the voter's visibility test
@@ -478,8 +483,15 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
       if (prev.frame >= 0 && !prev.capsules.empty()) {
         clock.Restart();
         const std::vector<SubjectCapsules> posture{{0, prev.capsules}};
+        const bool from_truth = o.mvs.label.previous_source == "truth";
+        if (from_truth && prev.truth.size() != prev.points.size())
+          throw OptionError("mvs.label.previous_source = truth: frame set " +
+                            std::to_string(set->index) +
+                            " follows one without truth label images");
         const std::vector<int> prev_labels =
-            LabelPreviousPoints(prev.points, posture, o.mvs.label, nullptr, prev.mvs_labels);
+            from_truth ? prev.truth
+                       : LabelPreviousPoints(prev.points, posture, o.mvs.label, nullptr,
+                                             prev.mvs_labels);
         out->stage_ms[kStageLabel] += clock.ElapsedMs();
         clock.Restart();
         voter.SetPrevious(cameras, prev.frame, set->index, prev.points, prev_labels, prev.views,
@@ -538,6 +550,7 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
       prev.capsules = so.capsules;
       prev.mvs_labels = mvs_labels;
       prev.projections = std::move(projections);
+      if (o.mvs.label.previous_source == "truth") prev.truth = truth;
     }
     if (keep) {
       so.points = points;

@@ -36,6 +36,8 @@ class PipelineOptions {
   PipelineOptionsImpl& impl() { return *impl_; }
   const PipelineOptionsImpl& impl() const { return *impl_; }
   bool mvs_enabled() const;
+  // mvs.label.previous_source = truth: the run needs truth label images.
+  bool mvs_needs_truth_labels() const;
   // Stage after which the pipeline stops ("all" = none): decode, background,
   // foreground, voxel, cluster, blobs, posture.
   std::string until = "all";
