@@ -82,13 +82,16 @@ TEST(Mvs, RestingHandIsKeptAtContactOnset) {
 }
 
 // Issue 6's acceptance figures, NOT MET yet, so disabled (run it with
-// --gtest_also_run_disabled_tests). Measured on main after issue 4's front-end
-// change and the flow speed-ups (3 s, seeds 1 / 2 / 3, defaults
+// --gtest_also_run_disabled_tests). Measured on main with
+// mvs.label.carried_votes=confident (3 s, seeds 1 / 2 / 3, defaults
 // mvs.label.previous_votes=fill_and_keep, mvs.max_depth_difference_m=0.05):
-// hand_on_hip keeps 63.0 / 62.1 / 58.6% of the naive invalid edges (>= 99.2%
+// hand_on_hip keeps 49.3 / 49.5 / 48.4% of the naive invalid edges (>= 99.1%
 // of the valid ones), extremity median below the naive graph's on every seed
-// (seed 1: 0.0385 vs 0.0394 m); arms_cross 75.9 / 70.6 / 59.8% (>= 98.3%
-// valid), extremities below naive too. The figure is chaotic: on the branch
+// (seed 1: 0.0385 vs 0.0394 m); arms_cross 73.3 / 61.9 / 55.4% (>= 98.3%
+// valid), extremities below naive too. (Before carried_votes: 63.0 / 62.1 /
+// 58.6% and 75.9 / 70.6 / 59.8%.) With the previous blob's truth labels
+// (mvs.label.previous_source=truth) the same voting keeps 18-30%, so the
+// posture's drift at the contact is most of the gap. The figure is chaotic: on the branch
 // that added the two defaults, before the front-end change, hand_on_hip seed 1
 // kept 47.6%. Before
 // those two defaults: 84.1% and 76.0% on seed 1. What limits it: the labels

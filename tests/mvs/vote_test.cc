@@ -288,6 +288,42 @@ TEST(MultiViewVoter, ContestedVotesCanLeaveThePointUnlabelled) {
   EXPECT_EQ(r.labels[0], kLForearm);
 }
 
+// The split flag and the labels carried to the next frame set
+// (mvs.label.carried_votes = confident): a majority over a non-adjacent
+// segment and a tie are not carried; a majority over an adjacent segment and
+// a unanimous vote are.
+TEST(MultiViewVoter, SplitVotesAndTiesAreNotConfident) {
+  const TwoToOne t;
+  const TieScene& scene = t.scene;
+  const SubjectCapsules& s = t.capsules;
+  struct Case {
+    std::vector<int> labels;
+    bool split;
+    int confident;
+  };
+  for (const Case& c : {Case{{kLForearm, kRForearm}, true, 0},
+                        Case{{kLForearm, kLUpperArm}, false, kLForearm},
+                        Case{{kLForearm, kLForearm}, false, kLForearm}}) {
+    SCOPED_TRACE(c.labels[1]);
+    MultiViewVoter voter(ImageOnly());
+    voter.SetPrevious(t.rig.cameras, 0, 1, scene.previous, c.labels, {}, {s});
+    const VoteResult r = voter.Vote({scene.p}, {});
+    ASSERT_EQ(r.split.size(), 1u);
+    EXPECT_EQ(r.outcome[0], VoteOutcome::kUnambiguous);
+    EXPECT_EQ(r.labels[0], kLForearm);
+    EXPECT_EQ(r.split[0] != 0, c.split);
+    EXPECT_EQ(ConfidentLabels(r), std::vector<int>{c.confident});
+  }
+  // One camera each (the tie scene): a tie, never carried.
+  Rig two(2, 1);
+  MultiViewVoter voter(ImageOnly());
+  voter.SetPrevious(two.cameras, 0, 1, scene.previous, scene.labels, {}, {TieCapsules(kLForearm)});
+  const VoteResult r = voter.Vote({scene.p}, {});
+  EXPECT_EQ(r.outcome[0], VoteOutcome::kTie);
+  EXPECT_NE(r.labels[0], 0);
+  EXPECT_EQ(ConfidentLabels(r), std::vector<int>{0});
+}
+
 TEST(MultiViewVoter, NoVoteFallsBackToTheClosestSegmentWithinTheMaximumDistance) {
   const TieScene scene;
   Rig rig(2, 1);
@@ -308,6 +344,8 @@ TEST(MultiViewVoter, NoVoteFallsBackToTheClosestSegmentWithinTheMaximumDistance)
   EXPECT_EQ(r.labels[1], 0);
   EXPECT_EQ(r.stats.fallback_3d, 1);
   EXPECT_EQ(r.stats.unlabelled, 1);
+  // A 3D fallback is no vote: not carried to the next frame set.
+  EXPECT_EQ(ConfidentLabels(r), (std::vector<int>{0, 0}));
   // A maximum of 4 cm leaves q unlabelled too.
   VoteOptions tight;
   tight.max_fallback_distance_m = 0.04;

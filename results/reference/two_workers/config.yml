@@ -143,6 +143,7 @@ options:
   mvs.label.contested: axis
   mvs.label.previous_votes: fill_and_keep
   mvs.label.previous_source: posture
+  mvs.label.carried_votes: confident
   mvs.refine.combine: union
   mvs.refine.rule_a: true
   mvs.refine.rule_b: true

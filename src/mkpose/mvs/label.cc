@@ -31,6 +31,10 @@ void LabelOptions::Register(OptionRegistry* r, const std::string& prefix) {
          "or truth (their truth labels: a diagnostic of the voting alone, synthetic "
          "sequences only)",
          {"posture", "truth"});
+  r->Add(prefix + ".carried_votes", &carried_votes,
+         "the vote's labels that previous_votes carries: all, or confident (no tie, no "
+         "3D fallback, no camera voting for a non-adjacent segment)",
+         {"all", "confident"});
 }
 
 bool LabelOptions::Check(std::string* why) const {
@@ -43,6 +47,8 @@ bool LabelOptions::Check(std::string* why) const {
                       previous_votes, "off, fill or fill_and_keep");
   MKPOSE_CHECK_OPTION(previous_source == "posture" || previous_source == "truth",
                       previous_source, "posture or truth");
+  MKPOSE_CHECK_OPTION(carried_votes == "all" || carried_votes == "confident", carried_votes,
+                      "all or confident");
   return true;
 }
 

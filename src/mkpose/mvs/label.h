@@ -65,6 +65,18 @@ struct LabelOptions {
   // measures the voting and the refinement alone: what they can do given
   // right labels one frame set earlier.
   std::string previous_source = "posture";
+  // Which of the vote's labels previous_votes carries to the next frame set.
+  // "all": every label the vote gave. "confident" (default): only those it
+  // was sure of (mvs/vote.h ConfidentLabels: no tie, no 3D fallback, no
+  // camera voting for a segment neither the same nor adjacent). With "all" a
+  // hand point at the contact that the majority gave to the pelvis kept that
+  // label frame set after frame set through fill / fill_and_keep, even where
+  // the hand's capsule contained it, and the errors piled up until the fit
+  // followed them. Synthetic hand_on_hip / arms_cross (3 s, seeds 1-3):
+  // invalid edges kept 58.6-63.0% -> 48.4-49.5% (hand_on_hip), 59.8-75.9% ->
+  // 55.4-73.3% (arms_cross), every sequence lower; valid edges kept >= 98.3%;
+  // extremity medians within 0.5 mm of "all" and below the naive graph's.
+  std::string carried_votes = "confident";
   void Register(OptionRegistry* registry, const std::string& prefix);
   bool Check(std::string* why) const;
 };

@@ -313,6 +313,7 @@ VoteResult MultiViewVoter::Vote(const std::vector<Eigen::Vector3f>& points,
   const size_t n = points.size();
   result.labels.assign(n, 0);
   result.outcome.assign(n, VoteOutcome::kUnlabelled);
+  result.split.assign(n, 0);
   VoteStats& s = result.stats;
   s.points = static_cast<int>(n);
   s.previous_points = previous_points_;
@@ -401,12 +402,13 @@ VoteResult MultiViewVoter::Vote(const std::vector<Eigen::Vector3f>& points,
       }
       continue;
     }
+    bool split = false;
+    for (size_t a = 0; a < tally.size() && !split; ++a)
+      for (size_t b = a + 1; b < tally.size(); ++b)
+        if (EdgeInvalid(tally[a].first, tally[b].first)) split = true;
+    result.split[i] = split;
     if (options_.contested_unlabelled) {
-      bool contested = false;
-      for (size_t a = 0; a < tally.size() && !contested; ++a)
-        for (size_t b = a + 1; b < tally.size(); ++b)
-          if (EdgeInvalid(tally[a].first, tally[b].first)) contested = true;
-      if (contested) {
+      if (split) {
         ++s.unlabelled;
         continue;
       }
@@ -432,6 +434,14 @@ VoteResult MultiViewVoter::Vote(const std::vector<Eigen::Vector3f>& points,
     }
   }
   return result;
+}
+
+std::vector<int> ConfidentLabels(const VoteResult& vote) {
+  std::vector<int> out(vote.labels.size(), 0);
+  for (size_t i = 0; i < out.size(); ++i)
+    if (vote.outcome[i] == VoteOutcome::kUnambiguous && !vote.split[i])
+      out[i] = vote.labels[i];
+  return out;
 }
 
 }  // namespace mkpose

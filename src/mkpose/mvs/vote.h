@@ -145,11 +145,20 @@ struct CameraProjections {
 struct VoteResult {
   std::vector<int> labels;  // LabelOf(subject, segment) per current point, 0 unlabelled
   std::vector<VoteOutcome> outcome;
+  // 1 where the cameras' votes named segments that are neither the same nor
+  // adjacent (a contact: the majority then decided, or the point stayed
+  // unlabelled with VoteOptions::contested_unlabelled).
+  std::vector<uint8_t> split;
   VoteStats stats;
   // Per camera: the current points' projections and visibility, which the
   // next frame set's SetPrevious() may reuse (these points are its previous).
   std::vector<CameraProjections> projections;
 };
+
+// The labels the vote was sure of: unambiguous and not split (0 elsewhere:
+// ties, 3D fallbacks, unlabelled points, split votes). What the next frame
+// set's labelling carries with mvs.label.carried_votes = confident.
+std::vector<int> ConfidentLabels(const VoteResult& vote);
 
 // Nearest of a set of image points within a radius, on a uniform grid. Ties in
 // distance go to the lower index, so the answer is the brute force's.

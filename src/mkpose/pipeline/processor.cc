@@ -475,6 +475,7 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
     const Graph* graph = &naive;
     Graph refined;
     std::vector<int> mvs_labels;
+    std::vector<int> carried;  // the labels the next frame set carries, when not all
     std::vector<CameraProjections> projections;
     Previous& prev = previous[part.track];
     if (!cameras.empty()) {
@@ -504,6 +505,7 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
         refined = RefineGraph(naive, vote.labels, o.mvs.refine, &stats);
         out->stage_ms[kStageRefine] += clock.ElapsedMs();
         graph = &refined;
+        if (o.mvs.label.carried_votes == "confident") carried = ConfidentLabels(vote);
         mvs_labels = std::move(vote.labels);
         so.refined_edges = stats.refined_edges;
         so.rejected_a = stats.rejected_a;
@@ -548,7 +550,7 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
       prev.points = points;
       prev.views = views;
       prev.capsules = so.capsules;
-      prev.mvs_labels = mvs_labels;
+      prev.mvs_labels = o.mvs.label.carried_votes == "confident" ? carried : mvs_labels;
       prev.projections = std::move(projections);
       if (o.mvs.label.previous_source == "truth") prev.truth = truth;
     }
