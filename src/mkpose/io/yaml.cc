@@ -9,12 +9,14 @@
 // once OpenCV's "%YAML:1.0" first line is made a comment, and also what
 // generic YAML writers put (block lists at the key's own indentation, which
 // OpenCV could not read).
+#include <yaml-cpp/eventhandler.h>
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <sstream>
-#include <yaml-cpp/eventhandler.h>
 
 #include "mkpose/io/file_internal.h"
 #include "mkpose/io/yaml_internal.h"
@@ -44,11 +46,15 @@ std::string Where(const YAML::Mark& mark) {
          std::to_string(mark.column + 1) + ": ";
 }
 
-// YAML's core schema numbers as OpenCV and generic writers print them:
-// 42, -7, +3, 0., 1.5e+02, .5, .inf, -.Inf, .nan. Sets *integral for the
-// [-+]?[0-9]+ form (whose value must then fit in a long long).
-bool ParseNumber(const std::string& text, double* value, bool* integral,
-                 long long* as_integer) {
+// A number as YAML's core schema writes it, and as OpenCV and generic writers
+// print it: 42, -7, +3, 0., 1.5e+02, .5, .inf, -.Inf, .nan. `integer` is set
+// for the [-+]?[0-9]+ form (whose value must then fit in a long long).
+struct ScalarNumber {
+  double value = 0;
+  std::optional<long long> integer;
+};
+
+std::optional<ScalarNumber> ParseNumber(const std::string& text) {
   const char* b = text.data();
   const char* e = b + text.size();
   bool negative = false;
@@ -56,31 +62,22 @@ bool ParseNumber(const std::string& text, double* value, bool* integral,
     negative = *b == '-';
     ++b;
   }
-  if (b == e) return false;
+  if (b == e) return std::nullopt;
   std::string lower(b, e);
   std::transform(lower.begin(), lower.end(), lower.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  if (lower == ".inf") {
-    *value = negative ? -std::numeric_limits<double>::infinity()
-                      : std::numeric_limits<double>::infinity();
-    *integral = false;
-    return true;
-  }
-  if (lower == ".nan") {
-    *value = std::numeric_limits<double>::quiet_NaN();
-    *integral = false;
-    return true;
-  }
-  *integral = std::all_of(b, e, [](char c) { return c >= '0' && c <= '9'; });
-  if (*integral) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  if (lower == ".inf") return ScalarNumber{negative ? -kInf : kInf, std::nullopt};
+  if (lower == ".nan")
+    return ScalarNumber{std::numeric_limits<double>::quiet_NaN(), std::nullopt};
+  if (std::all_of(b, e, [](char c) { return c >= '0' && c <= '9'; })) {
     unsigned long long u = 0;
     const auto r = std::from_chars(b, e, u);
     if (r.ec != std::errc() || r.ptr != e ||
         u > static_cast<unsigned long long>(std::numeric_limits<long long>::max()))
-      return false;
-    *as_integer = negative ? -static_cast<long long>(u) : static_cast<long long>(u);
-    *value = static_cast<double>(*as_integer);
-    return true;
+      return std::nullopt;
+    const long long i = negative ? -static_cast<long long>(u) : static_cast<long long>(u);
+    return ScalarNumber{static_cast<double>(i), i};
   }
   // Only digits, one '.', an exponent: from_chars alone would also take
   // "inf", "nan" and hexadecimal-looking text.
@@ -88,12 +85,28 @@ bool ParseNumber(const std::string& text, double* value, bool* integral,
         return (c >= '0' && c <= '9') || c == '.' || c == 'e' || c == 'E' || c == '+' ||
                c == '-';
       }))
-    return false;
+    return std::nullopt;
   double v = 0;
   const auto r = std::from_chars(b, e, v, std::chars_format::general);
-  if (r.ec != std::errc() || r.ptr != e) return false;
-  *value = negative ? -v : v;
-  return true;
+  if (r.ec != std::errc() || r.ptr != e) return std::nullopt;
+  return ScalarNumber{negative ? -v : v, std::nullopt};
+}
+
+// The number in a plain (unquoted) scalar; nullopt for a missing node, a
+// quoted scalar (a string, as in any YAML reader) or text. yaml-cpp tags a
+// quoted scalar "!" and a plain one "?" (or its explicit tag).
+std::optional<ScalarNumber> NumberOf(const YAML::Node& n) {
+  if (!n.IsDefined() || !n.IsScalar() || n.Tag() == "!") return std::nullopt;
+  return ParseNumber(n.Scalar());
+}
+
+// The same written as an integer, in int's range.
+std::optional<int> IntOf(const YAML::Node& n) {
+  const std::optional<ScalarNumber> v = NumberOf(n);
+  if (!v || !v->integer || *v->integer < std::numeric_limits<int>::min() ||
+      *v->integer > std::numeric_limits<int>::max())
+    return std::nullopt;
+  return static_cast<int>(*v->integer);
 }
 
 // For counting documents.
@@ -112,38 +125,34 @@ struct IgnoreEvents : YAML::EventHandler {
   void OnMapEnd() override {}
 };
 
-bool IsPlainScalar(const YAML::Node& n) {
-  // yaml-cpp tags a quoted scalar "!" and a plain one "?" (or its explicit tag).
-  return n.IsScalar() && n.Tag() != "!";
-}
-
 }  // namespace
 
-YamlFile::YamlFile(const fs::path& file) : YamlFile(ReadFileBytes(file, kMaxYamlBytes), file) {}
+YamlFile::YamlFile(const fs::path& file)
+    : YamlFile(ReadFileBytes(file, kMaxYamlBytes), file) {}
 
 YamlFile::YamlFile(const std::string& text, const fs::path& name) : name_(name) {
   if (text.size() > kMaxYamlBytes)
     throw InputError(name, "is larger than " + std::to_string(kMaxYamlBytes) +
                                " bytes; a FORMAT.md YAML file is a few KB");
   const std::string yaml = WithoutOpenCvDirective(text);
+  bool second_document = false;
   try {
     root_ = YAML::Load(yaml);
-    if (root_.IsNull()) throw InputError(name, "empty: no YAML map of keys");
     // A second document is refused, not ignored. (Not YAML::LoadAll: on a
     // stray ',' at the top level it makes empty documents forever.)
     std::istringstream in(yaml);
     YAML::Parser parser(in);
     IgnoreEvents ignore;
-    if (parser.HandleNextDocument(ignore) && parser.HandleNextDocument(ignore))
-      throw InputError(name, "does not hold exactly one YAML document");
+    second_document = parser.HandleNextDocument(ignore) && parser.HandleNextDocument(ignore);
   } catch (const YAML::Exception& e) {
     throw InputError(name, "not valid YAML: " + Where(e.mark) + e.msg);
-  } catch (const InputError&) {
-    throw;
   } catch (const std::exception& e) {
     throw InputError(name, std::string("not valid YAML: ") + e.what());
   }
-  if (root_.IsSequence()) throw InputError(name, "top level is a list, not a map of keys");
+  if (second_document) throw InputError(name, "does not hold exactly one YAML document");
+  if (root_.IsNull()) throw InputError(name, "empty: no YAML map of keys");
+  if (root_.IsSequence())
+    throw InputError(name, "top level is a list, not a map of keys");
   if (!root_.IsMap()) throw InputError(name, "top level is not a map of keys");
 }
 
@@ -162,12 +171,9 @@ bool YamlFile::Has(const std::string& key) const {
 
 double YamlFile::Number(const YAML::Node& n, const std::string& key,
                         const char* what) const {
-  double v = 0;
-  bool integral = false;
-  long long i = 0;
-  if (!IsPlainScalar(n) || !ParseNumber(n.Scalar(), &v, &integral, &i))
-    throw InputError(name_, "key '" + key + "' " + what);
-  return v;
+  const std::optional<ScalarNumber> v = NumberOf(n);
+  if (!v) throw InputError(name_, "key '" + key + "' " + what);
+  return v->value;
 }
 
 double YamlFile::Real(const std::string& key) const {
@@ -178,17 +184,11 @@ double YamlFile::Real(const std::string& key) const {
 
 int YamlFile::Int(const std::string& key) const {
   const YAML::Node n = Node(key);
-  double v = 0;
-  bool integral = false;
-  long long i = 0;
-  if (IsPlainScalar(n) && ParseNumber(n.Scalar(), &v, &integral, &i)) {
-    if (integral && i >= std::numeric_limits<int>::min() &&
-        i <= std::numeric_limits<int>::max())
-      return static_cast<int>(i);
-    // 4.0 is an integer written by a generic YAML writer; 4.5 is not.
-    if (!integral && std::isfinite(v) && std::floor(v) == v && std::abs(v) < 1e9)
-      return static_cast<int>(v);
-  }
+  if (const std::optional<int> i = IntOf(n)) return *i;
+  // 4.0 is an integer written by a generic YAML writer; 4.5 is not.
+  const std::optional<ScalarNumber> v = NumberOf(n);
+  if (v && !v->integer && std::floor(v->value) == v->value && std::abs(v->value) < 1e9)
+    return static_cast<int>(v->value);
   throw InputError(name_, "key '" + key + "' is not an integer");
 }
 
@@ -202,7 +202,8 @@ std::string YamlFile::String(const std::string& key) const {
 std::vector<std::string> YamlFile::Strings(const std::string& key) const {
   const YAML::Node n = Node(key);
   if (n.IsScalar()) return {n.Scalar()};  // a one-element list written as a scalar
-  if (!n.IsSequence()) throw InputError(name_, "key '" + key + "' is not a list of strings");
+  if (!n.IsSequence())
+    throw InputError(name_, "key '" + key + "' is not a list of strings");
   std::vector<std::string> out;
   for (const YAML::Node& e : n) {
     if (!e.IsScalar())
@@ -219,70 +220,66 @@ std::vector<int> YamlFile::Ints(const std::string& key, size_t count) const {
                                 std::to_string(count) + " integers");
   std::vector<int> out;
   for (const YAML::Node& e : n) {
-    double v = 0;
-    bool integral = false;
-    long long i = 0;
-    if (!IsPlainScalar(e) || !ParseNumber(e.Scalar(), &v, &integral, &i) || !integral ||
-        i < std::numeric_limits<int>::min() || i > std::numeric_limits<int>::max())
-      throw InputError(name_, "key '" + key + "' has a non-integer element");
-    out.push_back(static_cast<int>(i));
+    const std::optional<int> i = IntOf(e);
+    if (!i) throw InputError(name_, "key '" + key + "' has a non-integer element");
+    out.push_back(*i);
   }
   return out;
 }
 
-Eigen::MatrixXd YamlFile::Matrix(const std::string& key, int rows, int cols) const {
-  const YAML::Node n = Node(key);
+YAML::Node YamlFile::MatrixData(const YAML::Node& n, const std::string& key, int rows,
+                                int cols) const {
   const std::string shape = std::to_string(rows) + "x" + std::to_string(cols);
-  // (Node::operator= would write into the node; reset() rebinds.)
-  YAML::Node data;
-  if (n.IsMap()) {
-    // An !!opencv-matrix: rows, cols, dt, data (row-major).
-    const YAML::Node nr = n["rows"], nc = n["cols"], nd = n["dt"], nv = n["data"];
-    double vr = 0, vc = 0;
-    bool ir = false, ic = false;
-    long long r = 0, c = 0;
-    if (!nr.IsDefined() || !nc.IsDefined() || !IsPlainScalar(nr) || !IsPlainScalar(nc) ||
-        !ParseNumber(nr.Scalar(), &vr, &ir, &r) || !ParseNumber(nc.Scalar(), &vc, &ic, &c) ||
-        !ir || !ic)
-      throw InputError(name_, "key '" + key + "' is not an !!opencv-matrix (rows, cols)");
-    // A 1x5 distortion vector may be written 5x1 (cv::calibrateCamera's own
-    // output); a vector's data reads the same either way.
-    const bool vector_transposed = r == cols && c == rows && (rows == 1 || cols == 1);
-    if (!((r == rows && c == cols) || vector_transposed))
-      throw InputError(name_, "key '" + key + "' is " + std::to_string(r) + "x" +
-                                  std::to_string(c) + ", expected " + shape);
-    // dt: an optional channel count and OpenCV's depth letter (u c w s i f d h).
-    if (!nd.IsDefined() || !nd.IsScalar())
-      throw InputError(name_, "key '" + key + "' is not an !!opencv-matrix (dt)");
-    const std::string dt = nd.Scalar();
-    size_t digits = 0;
-    while (digits < dt.size() && dt[digits] >= '0' && dt[digits] <= '9') ++digits;
-    if (dt.size() != digits + 1 || std::string("ucwsifdh").find(dt.back()) == std::string::npos)
-      throw InputError(name_, "key '" + key + "' has dt '" + dt +
-                                  "', not an OpenCV element type such as d");
-    const int channels = digits == 0 ? 1 : std::atoi(dt.substr(0, std::min<size_t>(digits, 4)).c_str());
-    if (channels != 1)
-      throw InputError(name_, "key '" + key + "' has " + std::to_string(channels) +
-                                  " channels, expected 1");
-    if (!nv.IsDefined() || !nv.IsSequence() ||
-        nv.size() != static_cast<size_t>(rows) * static_cast<size_t>(cols))
-      throw InputError(name_, "key '" + key + "' data does not have " +
-                                  std::to_string(rows * cols) + " elements");
-    data.reset(nv);
-  } else if (n.IsSequence()) {
+  const size_t count = static_cast<size_t>(rows) * static_cast<size_t>(cols);
+  if (n.IsSequence()) {
     // A plain list of rows*cols numbers, as a generic YAML writer would put it.
-    data.reset(n);
-    if (data.size() != static_cast<size_t>(rows) * static_cast<size_t>(cols))
-      throw InputError(name_, "key '" + key + "' has " + std::to_string(data.size()) +
+    if (n.size() != count)
+      throw InputError(name_, "key '" + key + "' has " + std::to_string(n.size()) +
                                   " elements, expected " + shape);
-  } else {
-    throw InputError(name_, "key '" + key + "' is not a matrix");
+    return n;
   }
+  if (!n.IsMap()) throw InputError(name_, "key '" + key + "' is not a matrix");
+  // An !!opencv-matrix: rows, cols, dt, data (row-major).
+  const std::optional<int> r = IntOf(n["rows"]), c = IntOf(n["cols"]);
+  if (!r || !c)
+    throw InputError(name_, "key '" + key + "' is not an !!opencv-matrix (rows, cols)");
+  // A 1x5 distortion vector may be written 5x1 (cv::calibrateCamera's own
+  // output); a vector's data reads the same either way.
+  const bool vector_transposed = *r == cols && *c == rows && (rows == 1 || cols == 1);
+  if (!((*r == rows && *c == cols) || vector_transposed))
+    throw InputError(name_, "key '" + key + "' is " + std::to_string(*r) + "x" +
+                                std::to_string(*c) + ", expected " + shape);
+  // dt: an optional channel count and OpenCV's depth letter (u c w s i f d h).
+  const YAML::Node nd = n["dt"];
+  if (!nd.IsDefined() || !nd.IsScalar())
+    throw InputError(name_, "key '" + key + "' is not an !!opencv-matrix (dt)");
+  const std::string dt = nd.Scalar();
+  size_t digits = 0;
+  while (digits < dt.size() && dt[digits] >= '0' && dt[digits] <= '9') ++digits;
+  if (dt.size() != digits + 1 ||
+      std::string("ucwsifdh").find(dt.back()) == std::string::npos)
+    throw InputError(name_, "key '" + key + "' has dt '" + dt +
+                                "', not an OpenCV element type such as d");
+  const int channels =
+      digits == 0 ? 1 : std::atoi(dt.substr(0, std::min<size_t>(digits, 4)).c_str());
+  if (channels != 1)
+    throw InputError(name_, "key '" + key + "' has " + std::to_string(channels) +
+                                " channels, expected 1");
+  const YAML::Node data = n["data"];
+  if (!data.IsDefined() || !data.IsSequence() || data.size() != count)
+    throw InputError(name_, "key '" + key + "' data does not have " +
+                                std::to_string(count) + " elements");
+  return data;
+}
+
+Eigen::MatrixXd YamlFile::Matrix(const std::string& key, int rows, int cols) const {
+  const YAML::Node data = MatrixData(Node(key), key, rows, cols);
   Eigen::MatrixXd out(rows, cols);
   int k = 0;
   for (const YAML::Node& e : data) {
     const double v = Number(e, key, "has a non-numeric element");
-    if (!std::isfinite(v)) throw InputError(name_, "key '" + key + "' has a non-finite element");
+    if (!std::isfinite(v))
+      throw InputError(name_, "key '" + key + "' has a non-finite element");
     out(k / cols, k % cols) = v;
     ++k;
   }

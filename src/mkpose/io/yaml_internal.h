@@ -37,6 +37,10 @@ class YamlFile {
   YAML::Node Node(const std::string& key) const;
   // The number in a plain scalar, or an InputError naming `key`.
   double Number(const YAML::Node& n, const std::string& key, const char* what) const;
+  // The rows*cols numbers of matrix `n` (a plain list, or an
+  // !!opencv-matrix's data once its shape and dt are checked).
+  YAML::Node MatrixData(const YAML::Node& n, const std::string& key, int rows,
+                        int cols) const;
   std::filesystem::path name_;
   YAML::Node root_;
 };

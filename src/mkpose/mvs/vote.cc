@@ -105,6 +105,14 @@ using Projection = ImageProjection;
 
 bool HasDepth(const ImageF* depth) { return depth != nullptr && !depth->empty(); }
 
+// Votes (label, count) naming segments neither the same nor adjacent.
+bool Split(const std::vector<std::pair<int, int>>& tally) {
+  for (size_t a = 0; a < tally.size(); ++a)
+    for (size_t b = a + 1; b < tally.size(); ++b)
+      if (EdgeInvalid(tally[a].first, tally[b].first)) return true;
+  return false;
+}
+
 // lround() for x > -0.5 without the libm call: the fraction x - trunc(x) is
 // exact in float.
 int RoundPixel(float x) {
@@ -402,16 +410,10 @@ VoteResult MultiViewVoter::Vote(const std::vector<Eigen::Vector3f>& points,
       }
       continue;
     }
-    bool split = false;
-    for (size_t a = 0; a < tally.size() && !split; ++a)
-      for (size_t b = a + 1; b < tally.size(); ++b)
-        if (EdgeInvalid(tally[a].first, tally[b].first)) split = true;
-    result.split[i] = split;
-    if (options_.contested_unlabelled) {
-      if (split) {
-        ++s.unlabelled;
-        continue;
-      }
+    result.split[i] = Split(tally);
+    if (options_.contested_unlabelled && result.split[i]) {
+      ++s.unlabelled;
+      continue;
     }
     int most = 0;
     for (const auto& t : tally) most = std::max(most, t.second);

@@ -176,6 +176,9 @@ struct FrameProcessor::Impl {
   bool Downsample(VoxelGrid* grid, EuclideanClusterer* clusters_of, const Cloud& cloud,
                   Cloud* down, Clusters* clusters, std::vector<BlobFeatures>* features,
                   FrameOutput* out);
+  // Downsample() of a prepared frame set, the first time it is asked for
+  // (PrepareAhead's or Finish's instances, whichever thread comes first).
+  void DownsampleOnce(PreparedFrame* p, VoxelGrid* grid, EuclideanClusterer* clusters_of);
   // Optical flow of every view (sec. 2.1), pushed every frame set so that the
   // chain from the previous posture's frame to this one exists. In Finish,
   // on the thread that votes: the chains advance in frame-set order there,
@@ -274,27 +277,24 @@ PreparedFramePtr FrameProcessor::Prepare(FrameSet set, int threads) {
 }
 
 void FrameProcessor::PrepareAhead(PreparedFrame& prepared) {
-  Impl& m = *impl_;
-  PreparedFrame* p = &prepared;
-  if (p->stopped || p->downsampled) return;
   Stopwatch total;
+  impl_->DownsampleOnce(&prepared, &impl_->voxel_ahead, &impl_->clusterer_ahead);
+  prepared.prepare_ms += total.ElapsedMs();
+}
+
+void FrameProcessor::Impl::DownsampleOnce(PreparedFrame* p, VoxelGrid* grid,
+                                          EuclideanClusterer* clusters_of) {
+  if (p->stopped || p->downsampled) return;
   p->downsampled = true;
-  if (!m.Downsample(&m.voxel_ahead, &m.clusterer_ahead, p->cloud, &p->down, &p->clusters,
-                    &p->features, &p->out))
+  if (!Downsample(grid, clusters_of, p->cloud, &p->down, &p->clusters, &p->features, &p->out))
     p->stopped = true;
-  p->prepare_ms += total.ElapsedMs();
 }
 
 FrameOutput FrameProcessor::Finish(PreparedFrame& prepared, bool keep_details) {
   Impl& m = *impl_;
   PreparedFrame* p = &prepared;
   Stopwatch total;
-  if (!p->stopped && !p->downsampled) {
-    p->downsampled = true;
-    if (!m.Downsample(&m.voxel, &m.clusterer, p->cloud, &p->down, &p->clusters, &p->features,
-                      &p->out))
-      p->stopped = true;
-  }
+  m.DownsampleOnce(p, &m.voxel, &m.clusterer);
   FrameOutput out = std::move(p->out);
   if (!p->stopped) {
     if (m.mvs_on && m.until == kUntilAll)
@@ -475,7 +475,10 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
     const Graph* graph = &naive;
     Graph refined;
     std::vector<int> mvs_labels;
-    std::vector<int> carried;  // the labels the next frame set carries, when not all
+    // What the next frame set's labelling carries of this vote
+    // (mvs.label.carried_votes): every label, or the confident ones.
+    const bool carry_confident = o.mvs.label.carried_votes == "confident";
+    std::vector<int> carried;
     std::vector<CameraProjections> projections;
     Previous& prev = previous[part.track];
     if (!cameras.empty()) {
@@ -505,7 +508,7 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
         refined = RefineGraph(naive, vote.labels, o.mvs.refine, &stats);
         out->stage_ms[kStageRefine] += clock.ElapsedMs();
         graph = &refined;
-        if (o.mvs.label.carried_votes == "confident") carried = ConfidentLabels(vote);
+        if (carry_confident) carried = ConfidentLabels(vote);
         mvs_labels = std::move(vote.labels);
         so.refined_edges = stats.refined_edges;
         so.rejected_a = stats.rejected_a;
@@ -550,7 +553,7 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
       prev.points = points;
       prev.views = views;
       prev.capsules = so.capsules;
-      prev.mvs_labels = o.mvs.label.carried_votes == "confident" ? carried : mvs_labels;
+      prev.mvs_labels = carry_confident ? std::move(carried) : mvs_labels;
       prev.projections = std::move(projections);
       if (o.mvs.label.previous_source == "truth") prev.truth = truth;
     }
