@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <string>
 
 #include "mkpose/eval/json.h"
 #include "sequences.h"
@@ -48,15 +49,19 @@ SelfContactRuns RunBoth(const std::string& scenario) {
 }
 
 // What holds today, as a regression guard: the refined graph keeps the valid
-// edges the issue asks for, removes at least a fifth of the invalid ones, and
-// the extremities are no worse than with the naive graph (5 mm: run-to-run
-// differences of the fit are ~1 mm).
+// edges the issue asks for, keeps less than 35% of the naive graph's invalid
+// edges on hand_on_hip and less than 60% on arms_cross (seed 1, this test's:
+// 19% and 37% with the default contact band, 49% and 73% without; over 12
+// seeds of 3 s at most 27% and 64%), and the extremities are no worse than
+// with the naive graph (5 mm: run-to-run differences of the fit are ~1 mm).
 TEST_P(SelfContact, RefinedGraphKeepsValidEdgesAndCutsSomeInvalidOnes) {
   const SelfContactRuns r = RunBoth(GetParam());
   const Json& g = r.mvs_summary["graph"];
   ASSERT_TRUE(g.is_object());
   EXPECT_GE(g["valid_kept_pct"].AsNumber(), 95.0);
-  EXPECT_LT(g["invalid_kept_pct"].AsNumber(), 80.0);
+  EXPECT_LT(g["invalid_kept_pct"].AsNumber(),
+            std::string(GetParam()) == "hand_on_hip" ? 35.0 : 60.0);
+  EXPECT_GT(g["contact_removed_pct"].AsNumber(), 0.0);
   EXPECT_LT(r.mvs_extremities, r.naive_extremities + 0.005);
 }
 
@@ -81,28 +86,22 @@ TEST(Mvs, RestingHandIsKeptAtContactOnset) {
   EXPECT_LT(TruthP90(mvs, "LHand"), TruthP90(naive, "LHand") - 0.10);
 }
 
-// Issue 6's acceptance figures, NOT MET yet, so disabled (run it with
-// --gtest_also_run_disabled_tests). Measured on main with
-// mvs.label.carried_votes=confident (3 s, seeds 1 / 2 / 3, defaults
-// mvs.label.previous_votes=fill_and_keep, mvs.max_depth_difference_m=0.05):
-// hand_on_hip keeps 49.3 / 49.5 / 48.4% of the naive invalid edges (>= 99.1%
-// of the valid ones), extremity median below the naive graph's on every seed
-// (seed 1: 0.0385 vs 0.0394 m); arms_cross 73.3 / 61.9 / 55.4% (>= 98.3%
-// valid), extremities below naive too. (Before carried_votes: 63.0 / 62.1 /
-// 58.6% and 75.9 / 70.6 / 59.8%.) With the previous blob's truth labels
-// (mvs.label.previous_source=truth) the same voting keeps 18-30%, so the
-// posture's drift at the contact is most of the gap. The figure is chaotic: on the branch
-// that added the two defaults, before the front-end change, hand_on_hip seed 1
-// kept 47.6%. Before
-// those two defaults: 84.1% and 76.0% on seed 1. What limits it: the labels
-// near a contact. Transport is capped by the 3 cm voxel resampling (labelling
-// each current point with the TRUE label of its nearest previous point still
-// keeps ~25-50% of the invalid edges in the frame sets after the hand_on_hip
-// contact onset), and the fitted capsules are 3-5 cm off at the hand, worse
-// than the votes there (nearest-capsule labels keep ~58-93%). With truth
-// labels in place of the votes (an oracle) the loop tracks the resting hand and
-// the extremity median is 0.0365 m, so the remaining gap is labelling precision
-// at the contact, not the refinement or the fit.
+// Issue 6's acceptance figures, NOT MET on arms_cross, so disabled (run it
+// with --gtest_also_run_disabled_tests). Measured on main with the default
+// mvs.refine.contact_fraction = 0.2, 3 s, seeds 1-12 (this test runs seed 1):
+// hand_on_hip keeps 1-24% of the naive invalid edges (mean 8.8%; seed 1
+// 23.3%, seed 3 24%, the ten others <= 16%), valid >= 97.8%, extremity
+// median below the naive graph's on all twelve; arms_cross keeps 20-50%
+// (mean 36.7%; seed 1 20.0%), valid >= 96.3%, extremity median below naive on
+// 7 of 12 (within 3 mm on the others). Without the contact vertices: 35-51%
+// and 55-81%. What limits arms_cross is the labels, not the refinement: with
+// the previous blob's truth labels (mvs.label.previous_source=truth) the same
+// vote and refinement keep 2-4% on both scenarios; with the posture's labels
+// the forearms' labels swap where the hands pass each other, the carried votes
+// spread the swap (fill_and_keep fills the points outside every capsule with
+// them: ~100-200 non-adjacent wrong labels per frame set against ~50 from the
+// capsules alone on seed 1), and the hands are then lost for the rest of the
+// sequence on most seeds, with or without the MVS.
 TEST_P(SelfContact, DISABLED_IssueFiguresRefinedGraphDropsInvalidEdgesAndImprovesExtremities) {
   const SelfContactRuns r = RunBoth(GetParam());
   const Json& g = r.mvs_summary["graph"];
@@ -117,11 +116,12 @@ TEST_P(SelfContact, DISABLED_IssueFiguresRefinedGraphDropsInvalidEdgesAndImprove
 
 // The voting and the refinement alone: fed the previous blob's truth labels
 // (mvs.label.previous_source = truth) instead of the fitted posture's, they
-// must cut most of the invalid edges at the contacts (at least 65%; what
-// remains is the transport's precision at the contact: the 15 px + 2 px per
-// flow frame gate, the 3 cm resampling) and keep nearly all valid ones. So a
-// change that breaks the voting shows here even while the posture feedback
-// hides it.
+// must meet the issue's figures at the contacts (12 seeds: 7-13% of the
+// invalid edges kept with the default contact band; 18-30% with sec. 2.2's
+// rules alone, what the transport's precision at the contact leaves: the
+// 15 px + 2 px per flow frame gate, the 3 cm resampling) and keep nearly all
+// valid ones. So a change that breaks the voting shows here even while the
+// posture feedback hides it.
 TEST_P(SelfContact, GivenTruePreviousLabelsTheVoteCutsMostInvalidEdges) {
   const fs::path seq = SyntheticSequence(GetParam(), 3.0);
   const fs::path run = RunPipeline(seq, std::string(GetParam()) + "_truth_source",
@@ -129,8 +129,17 @@ TEST_P(SelfContact, GivenTruePreviousLabelsTheVoteCutsMostInvalidEdges) {
   const Json summary = ReadJsonFile(run / "summary.json");
   const Json& g = summary["graph"];
   ASSERT_TRUE(g.is_object());
-  EXPECT_LE(g["invalid_kept_pct"].AsNumber(), 35.0);
-  EXPECT_GE(g["valid_kept_pct"].AsNumber(), 99.0);
+  EXPECT_LE(g["invalid_kept_pct"].AsNumber(), 20.0);
+  EXPECT_GE(g["valid_kept_pct"].AsNumber(), 98.0);
+  // sec. 2.2's rules alone, for the transport: most invalid edges go.
+  const fs::path rules = RunPipeline(seq, std::string(GetParam()) + "_truth_source_rules",
+                                     {"mvs.label.previous_source=truth",
+                                      "mvs.refine.contact_fraction=0"});
+  const Json rules_summary = ReadJsonFile(rules / "summary.json");
+  const Json& gr = rules_summary["graph"];
+  ASSERT_TRUE(gr.is_object());
+  EXPECT_LE(gr["invalid_kept_pct"].AsNumber(), 35.0);
+  EXPECT_GE(gr["valid_kept_pct"].AsNumber(), 99.0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenarios, SelfContact, ::testing::Values("hand_on_hip", "arms_cross"));

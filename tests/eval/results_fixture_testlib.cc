@@ -260,11 +260,11 @@ void WriteFixtureResults(const fs::path& dir, const FixtureSpec& spec) {
   if (spec.mvs) {
     std::ostringstream g, l;
     g << "frame_set,subject,naive_edges,refined_edges,rejected_a,rejected_b,rejected_c,"
-         "invalid_naive,invalid_refined,valid_naive,valid_refined\n";
+         "contact_removed,invalid_naive,invalid_refined,valid_naive,valid_refined\n";
     l << "frame_set,subject,points,unambiguous,tie,fallback_3d,unlabelled\n";
     for (int f = 1; f <= spec.frame_sets_with_posture; ++f) {
       for (const std::string& subject : spec.subjects) {
-        g << f << ',' << subject << ",5000,3800,700,300,200,500,114,4500,3686\n";
+        g << f << ',' << subject << ",5000,3800,700,300,200,50,500,114,4500,3686\n";
         l << f << ',' << subject << ",800,488,104,160,48\n";
       }
     }

@@ -127,6 +127,7 @@ struct ContactResult {
   LabelAgreement labels;
   VoteStats vote;
   EdgeValidity naive, refined;
+  EdgeValidity paper;  // sec. 2.2's rules alone (mvs.refine.contact_fraction = 0)
 };
 
 // The arm swings in by `step_deg` per frame over `frames` flow frames, ending
@@ -169,21 +170,38 @@ ContactResult RunContact(int frames, double step_deg, const FlowOptions& flow) {
   Graph naive;
   const Graph refined = BuildRefinedGraph(cur, vote.labels, GraphOptions{},
                                           options.refine, nullptr, &naive);
+  RefineOptions paper = options.refine;
+  paper.contact_fraction = 0;
   ContactResult r{CompareLabels(vote.labels, cur_truth), vote.stats,
                   CountEdgeValidity(naive, cur_truth),
-                  CountEdgeValidity(refined, cur_truth)};
+                  CountEdgeValidity(refined, cur_truth),
+                  CountEdgeValidity(RefineGraph(naive, vote.labels, paper), cur_truth)};
   std::printf(
       "contact, %d x %.0f deg: %zu points, labels %.1f%% right (%d unambiguous, %d tie, "
       "%d "
       "fallback, %d unlabelled); naive %lld edges (%lld invalid), refined %lld (%lld "
       "invalid), "
-      "valid kept %.1f%%\n",
+      "valid kept %.1f%%; rules only: %lld invalid, valid kept %.1f%%\n",
       frames, step_deg, cur.size(), 100.0 * r.labels.correct / r.labels.known,
       vote.stats.unambiguous, vote.stats.tie, vote.stats.fallback_3d,
       vote.stats.unlabelled, static_cast<long long>(r.naive.edges),
       static_cast<long long>(r.naive.invalid), static_cast<long long>(r.refined.edges),
-      static_cast<long long>(r.refined.invalid), 100.0 * r.refined.valid / r.naive.valid);
+      static_cast<long long>(r.refined.invalid), 100.0 * r.refined.valid / r.naive.valid,
+      static_cast<long long>(r.paper.invalid), 100.0 * r.paper.valid / r.naive.valid);
   return r;
+}
+
+// The contact band (the default mvs.refine.contact_fraction / contact_edges)
+// cuts most of what the rules leave of the invalid edges, at the price of the
+// edges inside the band along the contact: here the forearm and hand lie
+// along the pelvis (a 35 cm strip of this 1465-point blob, 2 cm samples with
+// ~20 neighbours each), a larger share of the edges than on a whole body
+// (>= 96% kept on the synthetic sequences); 88% bounds a band one or two
+// samples wide on each side.
+void ExpectContactBandHelps(const ContactResult& r) {
+  EXPECT_LE(r.refined.invalid, r.paper.invalid);
+  EXPECT_LE(r.refined.invalid, 0.1 * r.naive.invalid);
+  EXPECT_GE(r.refined.valid, 0.88 * r.naive.valid);
 }
 
 // One flow frame (the previous frame set's posture, 4 degrees = 3.7 cm at the
@@ -192,8 +210,9 @@ TEST(MvsContact, OneFlowFrameMeetsTheIssueFigures) {
   const ContactResult r = RunContact(1, 4, FlowOptions{});
   ASSERT_GT(r.naive.invalid, 100) << "the scene must have a contact";
   EXPECT_GT(r.labels.correct, 0.95 * r.labels.known);
-  EXPECT_LE(r.refined.invalid, 0.2 * r.naive.invalid);
-  EXPECT_GE(r.refined.valid, 0.95 * r.naive.valid);
+  EXPECT_LE(r.paper.invalid, 0.2 * r.naive.invalid);
+  EXPECT_GE(r.paper.valid, 0.95 * r.naive.valid);
+  ExpectContactBandHelps(r);
 }
 
 // A 3-frame chain (sec. 3: "2-3 frames on average") over 9 degrees: the stale
@@ -203,8 +222,9 @@ TEST(MvsContact, ThreeFlowFramesStillDropMostInvalidEdges) {
   const ContactResult r = RunContact(3, 3, FlowOptions{});
   ASSERT_GT(r.naive.invalid, 100);
   EXPECT_GT(r.labels.correct, 0.9 * r.labels.known);
-  EXPECT_LE(r.refined.invalid, 0.5 * r.naive.invalid);
-  EXPECT_GE(r.refined.valid, 0.95 * r.naive.valid);
+  EXPECT_LE(r.paper.invalid, 0.5 * r.naive.invalid);
+  EXPECT_GE(r.paper.valid, 0.95 * r.naive.valid);
+  ExpectContactBandHelps(r);
 }
 
 }  // namespace

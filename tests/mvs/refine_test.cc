@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <string>
 #include <tuple>
 #include <utility>
 
@@ -45,8 +47,16 @@ bool IsSymmetric(const Graph& g) {
 void ExpectCountsAddUp(const RefineStats& s) {
   EXPECT_EQ(s.accepted_checks + s.rejected_a + s.rejected_b + s.rejected_c,
             2 * s.naive_edges);
-  EXPECT_EQ(s.refined_edges + s.removed_labelled_pairs + s.removed_mixed_pairs,
+  EXPECT_EQ(s.refined_edges + s.removed_labelled_pairs + s.removed_mixed_pairs +
+                s.contact_removed,
             s.naive_edges);
+}
+
+// sec. 2.2's three rules as written, without the contact vertices.
+RefineOptions Paper() {
+  RefineOptions o;
+  o.contact_fraction = 0;
+  return o;
 }
 
 TEST(RefineGraph, RuleARejectsLabelledPairsThatAreNeitherSameNorAdjacent) {
@@ -56,7 +66,7 @@ TEST(RefineGraph, RuleARejectsLabelledPairsThatAreNeitherSameNorAdjacent) {
       MakeGraph(5, {{0, 1, 0.02f}, {1, 2, 0.02f}, {2, 3, 0.02f}, {1, 4, 0.02f}});
   const std::vector<int> labels = {kHead, kTorso, kLHand, kLHand, LabelOf(1, kTorso)};
   RefineStats s;
-  const Graph refined = RefineGraph(naive, labels, {}, &s);
+  const Graph refined = RefineGraph(naive, labels, Paper(), &s);
   EXPECT_TRUE(HasEdge(refined, 0, 1));
   EXPECT_FALSE(HasEdge(refined, 1, 2));
   EXPECT_TRUE(HasEdge(refined, 2, 3));
@@ -69,7 +79,7 @@ TEST(RefineGraph, RuleARejectsLabelledPairsThatAreNeitherSameNorAdjacent) {
   EXPECT_EQ(s.removed_labelled_pairs, 2);
   ExpectCountsAddUp(s);
   // Switched off, rule a keeps everything.
-  RefineOptions off;
+  RefineOptions off = Paper();
   off.rule_a = false;
   EXPECT_EQ(RefineGraph(naive, labels, off).num_edges(), 4);
 }
@@ -80,14 +90,14 @@ TEST(RefineGraph, RuleBRejectsOneDirectionOnly) {
   const Graph naive = MakeGraph(2, {{0, 1, 0.03f}});
   const std::vector<int> labels = {kTorso, 0};
   RefineStats s;
-  const Graph refined = RefineGraph(naive, labels, {}, &s);
+  const Graph refined = RefineGraph(naive, labels, Paper(), &s);
   EXPECT_TRUE(HasEdge(refined, 0, 1));
   EXPECT_TRUE(HasEdge(refined, 1, 0));
   EXPECT_EQ(s.rejected_b, 1);
   EXPECT_EQ(s.accepted_checks, 1);
   EXPECT_EQ(s.refined_edges, 1);
   ExpectCountsAddUp(s);
-  RefineOptions both;
+  RefineOptions both = Paper();
   both.combine = "intersection";
   RefineStats si;
   EXPECT_EQ(RefineGraph(naive, labels, both, &si).num_edges(), 0);
@@ -104,7 +114,7 @@ TEST(RefineGraph, RuleCKeepsTheNearestLabelOnly) {
       6, {{0, 1, 0.02f}, {0, 2, 0.04f}, {0, 3, 0.045f}, {0, 4, 0.03f}, {0, 5, 0.02f}});
   std::vector<int> labels = {0, kHead, kLHand, kHead, kHead, kLHand};
   RefineStats s;
-  Graph refined = RefineGraph(naive, labels, {}, &s);
+  Graph refined = RefineGraph(naive, labels, Paper(), &s);
   EXPECT_TRUE(HasEdge(refined, 0, 1));  // Head at 2 cm: the other label's nearest is 2 cm
   EXPECT_FALSE(HasEdge(refined, 0, 2));  // LHand at 4 cm > Head at 2 cm
   EXPECT_FALSE(HasEdge(refined, 0, 3));  // Head at 4.5 cm > LHand at 2 cm
@@ -121,13 +131,13 @@ TEST(RefineGraph, RuleCKeepsTheNearestLabelOnly) {
   // Without vertex 5 the nearest other label for the Heads is LHand at 4 cm:
   // Head at 3 cm is kept, Head at 4.5 cm is not.
   labels[5] = kHead;
-  refined = RefineGraph(naive, labels, {}, &s);
+  refined = RefineGraph(naive, labels, Paper(), &s);
   EXPECT_TRUE(HasEdge(refined, 0, 4));
   EXPECT_FALSE(HasEdge(refined, 0, 3));
   EXPECT_FALSE(HasEdge(refined, 0, 2));  // LHand at 4 cm > Head at 2 cm
 
   // One label only: nothing for rule c to compare with.
-  refined = RefineGraph(naive, {0, kHead, kHead, kHead, kHead, kHead}, {}, &s);
+  refined = RefineGraph(naive, {0, kHead, kHead, kHead, kHead, kHead}, Paper(), &s);
   EXPECT_EQ(refined.num_edges(), 5);
   EXPECT_EQ(s.rejected_c, 0);
 }
@@ -138,13 +148,13 @@ TEST(RefineGraph, RuleCWithIncompatibleLabelsOnly) {
   const Graph naive = MakeGraph(4, {{0, 1, 0.03f}, {0, 2, 0.02f}, {0, 3, 0.04f}});
   const std::vector<int> labels = {0, kTorso, kPelvis, kRHand};
   // As written: the torso edge goes (3 cm > the pelvis' 2 cm), and the hand's.
-  Graph refined = RefineGraph(naive, labels, {});
+  Graph refined = RefineGraph(naive, labels, Paper());
   EXPECT_FALSE(HasEdge(refined, 0, 1));
   EXPECT_TRUE(HasEdge(refined, 0, 2));
   EXPECT_FALSE(HasEdge(refined, 0, 3));
   // Incompatible only: the torso is compared with the hand (4 cm) and stays;
   // the hand is compared with the pelvis (2 cm) and goes.
-  RefineOptions o;
+  RefineOptions o = Paper();
   o.rule_c_other = "incompatible";
   refined = RefineGraph(naive, labels, o);
   EXPECT_TRUE(HasEdge(refined, 0, 1));
@@ -172,7 +182,7 @@ TEST(RefineGraph, TouchingNonAdjacentSegmentsAreCut) {
   const EdgeValidity before = CountEdgeValidity(naive, labels);
   ASSERT_GT(before.invalid, 0);
   RefineStats s;
-  const Graph refined = RefineGraph(naive, labels, {}, &s);
+  const Graph refined = RefineGraph(naive, labels, Paper(), &s);
   const EdgeValidity after = CountEdgeValidity(refined, labels);
   EXPECT_EQ(after.invalid, 0);
   EXPECT_EQ(after.valid, before.valid);
@@ -184,7 +194,7 @@ TEST(RefineGraph, TouchingNonAdjacentSegmentsAreCut) {
   Graph naive_again;
   RefineStats s2;
   const Graph refined_again =
-      BuildRefinedGraph(points, labels, go, {}, &s2, &naive_again);
+      BuildRefinedGraph(points, labels, go, Paper(), &s2, &naive_again);
   EXPECT_EQ(refined_again.targets, refined.targets);
   EXPECT_EQ(naive_again.targets, naive.targets);
   EXPECT_EQ(s2.rejected_a, s.rejected_a);
@@ -204,11 +214,11 @@ TEST(RefineGraph, AnEntryWithoutReverseStandsAlone) {
   g.targets = {1, 2, 0};
   g.weights = {0.02f, 0.03f, 0.02f};
   const std::vector<int> labels = {kTorso, 0, 0};
-  const Graph u = RefineGraph(g, labels, {});
+  const Graph u = RefineGraph(g, labels, Paper());
   EXPECT_TRUE(HasEdge(u, 0, 1));  // the union: 1 -> 0 passed
   EXPECT_TRUE(HasEdge(u, 1, 0));
   EXPECT_FALSE(HasEdge(u, 0, 2));  // nothing passed
-  RefineOptions both;
+  RefineOptions both = Paper();
   both.combine = "intersection";
   EXPECT_EQ(RefineGraph(g, labels, both).num_edges(), 0);
   // Unlabelled: every entry passes; the lone one survives the intersection
@@ -237,16 +247,144 @@ TEST(RefineGraph, SymmetricInSymmetricOut) {
     const Graph naive = MakeGraph(n, edges);
     std::vector<int> labels(n);
     for (int& l : labels) l = next(3) == 0 ? 0 : LabelOf(next(2), 1 + next(kNumSegments));
-    for (const char* combine : {"union", "intersection"}) {
-      RefineOptions o;
-      o.combine = combine;
-      RefineStats s;
-      const Graph refined = RefineGraph(naive, labels, o, &s);
-      EXPECT_TRUE(IsSymmetric(refined)) << "trial " << trial << " " << combine;
-      EXPECT_EQ(refined.num_edges(), s.refined_edges) << "trial " << trial;
-      ExpectCountsAddUp(s);
-    }
+    for (const char* combine : {"union", "intersection"})
+      for (double contact : {0.0, 0.1, 0.5})
+      for (const char* edges : {"between", "all"}) {
+        RefineOptions o;
+        o.combine = combine;
+        o.contact_fraction = contact;
+        o.contact_edges = edges;
+        RefineStats s;
+        const Graph refined = RefineGraph(naive, labels, o, &s);
+        EXPECT_TRUE(IsSymmetric(refined)) << "trial " << trial << " " << combine;
+        EXPECT_EQ(refined.num_edges(), s.refined_edges) << "trial " << trial;
+        ExpectCountsAddUp(s);
+        if (contact == 0) EXPECT_EQ(s.contact_vertices + s.contact_removed, 0);
+      }
   }
+}
+
+// Two touching blocks, a "hand" resting on a "pelvis", with the vote's boundary
+// one point off on each side: a pelvis point under the hand labelled RHand and
+// a hand point labelled Pelvis (what a contact looks like in the votes).
+struct Contact {
+  std::vector<Eigen::Vector3f> points;
+  std::vector<int> truth, labels;
+  int spur = -1, swapped = -1;  // the two mislabelled points
+  Graph naive;
+};
+
+Contact MakeContact() {
+  Contact c;
+  // Blocks of 8 x 4 x 5 points 3 cm apart (the voxel leaf), the hand's lowest
+  // layer 3 cm above the pelvis' top one: touching.
+  for (int part = 0; part < 2; ++part)
+    for (int z = 0; z < 5; ++z)
+      for (int y = 0; y < 4; ++y)
+        for (int x = 0; x < 8; ++x) {
+          c.points.emplace_back(0.03f * x, 0.03f * y, 0.03f * (z + 5 * part));
+          c.truth.push_back(part == 0 ? kPelvis : kRHand);
+        }
+  c.labels = c.truth;
+  auto index = [](int part, int x, int y, int z) { return part * 160 + z * 32 + y * 8 + x; };
+  c.spur = index(0, 3, 1, 4);     // pelvis, top layer
+  c.swapped = index(1, 5, 2, 0);  // hand, bottom layer
+  c.labels[c.spur] = kRHand;
+  c.labels[c.swapped] = kPelvis;
+  GraphOptions go;
+  go.search_radius_m = 0.05;  // the default: face and edge neighbours
+  c.naive = BuildNaiveGraph(c.points, go);
+  return c;
+}
+
+TEST(RefineGraph, TheContactBandIsCutThrough) {
+  const Contact c = MakeContact();
+  const EdgeValidity naive = CountEdgeValidity(c.naive, c.truth);
+  ASSERT_GT(naive.invalid, 0);
+  // sec. 2.2 as written: rule a cuts the labelled boundary, but the two
+  // mislabelled points keep their edges to the other part's points that carry
+  // their (wrong) label, and each such edge is a bridge across the contact.
+  RefineStats paper_stats;
+  const Graph paper = RefineGraph(c.naive, c.labels, Paper(), &paper_stats);
+  const EdgeValidity p = CountEdgeValidity(paper, c.truth);
+  EXPECT_GT(p.invalid, 0);
+  EXPECT_EQ(paper_stats.contact_vertices + paper_stats.contact_removed, 0);
+  // The default contact band: the two layers either side of the contact (and
+  // the mislabelled points in them) have mixed neighbourhoods, the edges
+  // between them go, so no bridge is left, and every band point keeps its
+  // edges into its own part.
+  const RefineOptions o;
+  ASSERT_EQ(o.contact_edges, "between");
+  RefineStats s;
+  const Graph refined = RefineGraph(c.naive, c.labels, o, &s);
+  const EdgeValidity r = CountEdgeValidity(refined, c.truth);
+  EXPECT_EQ(r.invalid, 0);
+  EXPECT_EQ(s.contact_vertices, 2 * 32);  // the pelvis' top layer, the hand's bottom one
+  EXPECT_GT(s.contact_removed, 0);
+  EXPECT_TRUE(IsSymmetric(refined));
+  ExpectCountsAddUp(s);
+  // Only the edges inside the band are lost: those of the layers next to it
+  // and beyond all stay, and so do at least 90% of the valid edges.
+  auto in_band = [&](int v) {
+    const float z = c.points[v].z();
+    return z > 0.11f && z < 0.16f;
+  };
+  int64_t band_passed = 0;  // band edges rule a lets through
+  for (int v = 0; v < static_cast<int>(c.points.size()); ++v)
+    for (int e = c.naive.offsets[v]; e < c.naive.offsets[v + 1]; ++e) {
+      const int t = c.naive.targets[e];
+      const bool both = in_band(v) && in_band(t), same = c.labels[v] == c.labels[t];
+      if (both && same && v < t) ++band_passed;
+      EXPECT_EQ(HasEdge(refined, v, t), !both && same) << v << " - " << t;
+    }
+  EXPECT_EQ(s.contact_removed, band_passed);
+  EXPECT_GE(r.valid, 0.9 * naive.valid);
+
+  // "all": a contact vertex loses every edge, so the band is isolated.
+  RefineOptions all;
+  all.contact_edges = "all";
+  RefineStats sa;
+  const Graph isolated = RefineGraph(c.naive, c.labels, all, &sa);
+  EXPECT_EQ(CountEdgeValidity(isolated, c.truth).invalid, 0);
+  EXPECT_EQ(sa.contact_vertices, s.contact_vertices);
+  for (int v = 0; v < static_cast<int>(c.points.size()); ++v)
+    if (in_band(v)) EXPECT_EQ(isolated.offsets[v + 1] - isolated.offsets[v], 0) << v;
+  EXPECT_GT(sa.contact_removed, s.contact_removed);
+  ExpectCountsAddUp(sa);
+}
+
+TEST(RefineGraph, ContactNeedsMoreThanTheFraction) {
+  // Torso vertex 0 with five neighbours, one of them an LHand (rule a): 1 of 5
+  // is not more than 0.2, so it is no contact vertex; at 0.19 it is, and so
+  // is the hand vertex (its one edge rejected).
+  const Graph naive = MakeGraph(
+      6, {{0, 1, 0.02f}, {0, 2, 0.02f}, {0, 3, 0.02f}, {0, 4, 0.02f}, {0, 5, 0.02f}});
+  const std::vector<int> labels = {kTorso, kLHand, kTorso, kTorso, kTorso, kTorso};
+  RefineOptions o;
+  o.contact_edges = "all";
+  o.contact_fraction = 0.2;
+  RefineStats s;
+  EXPECT_EQ(RefineGraph(naive, labels, o, &s).num_edges(), 4);
+  EXPECT_EQ(s.contact_vertices, 1);  // the hand: nothing left to remove
+  EXPECT_EQ(s.contact_removed, 0);
+  o.contact_fraction = 0.19;
+  EXPECT_EQ(RefineGraph(naive, labels, o, &s).num_edges(), 0);
+  EXPECT_EQ(s.contact_vertices, 2);
+  EXPECT_EQ(s.contact_removed, 4);
+  ExpectCountsAddUp(s);
+  // "between": the torso vertex' neighbours are no contact vertices, so it
+  // keeps its edges to them.
+  o.contact_edges = "between";
+  EXPECT_EQ(RefineGraph(naive, labels, o, &s).num_edges(), 4);
+  EXPECT_EQ(s.contact_vertices, 2);
+  EXPECT_EQ(s.contact_removed, 0);
+  // An unlabelled vertex is never one: rules b and c decide its edges.
+  std::vector<int> unlabelled = labels;
+  unlabelled[0] = 0;
+  o.contact_edges = "all";
+  EXPECT_EQ(RefineGraph(naive, unlabelled, o, &s).num_edges(),
+            RefineGraph(naive, unlabelled, Paper()).num_edges());
+  EXPECT_EQ(s.contact_vertices, 0);
 }
 
 TEST(RefineGraph, BadInput) {
@@ -255,6 +393,19 @@ TEST(RefineGraph, BadInput) {
   RefineOptions bad;
   bad.combine = "xor";
   EXPECT_THROW(RefineGraph(naive, {1, 2}, bad), OptionError);
+  for (double f : {-0.1, 1.0, std::nan("")}) {
+    RefineOptions c;
+    c.contact_fraction = f;
+    try {
+      RefineGraph(naive, {1, 2}, c);
+      ADD_FAILURE() << "contact_fraction " << f << " accepted";
+    } catch (const OptionError& e) {
+      EXPECT_NE(std::string(e.what()).find("contact_fraction"), std::string::npos) << e.what();
+    }
+  }
+  RefineOptions edges;
+  edges.contact_edges = "some";
+  EXPECT_THROW(RefineGraph(naive, {1, 2}, edges), OptionError);
   EXPECT_THROW(CountEdgeValidity(naive, {}), std::invalid_argument);
   EXPECT_THROW(CompareLabels({1}, {}), std::invalid_argument);
 }

@@ -51,6 +51,7 @@ const HeadlineFigure kHeadline[] = {
     {"graph.rejected_a_pct", FigureKind::kPercent, Direction::kNone},
     {"graph.rejected_b_pct", FigureKind::kPercent, Direction::kNone},
     {"graph.rejected_c_pct", FigureKind::kPercent, Direction::kNone},
+    {"graph.contact_removed_pct", FigureKind::kPercent, Direction::kNone},
     {"graph.valid_kept_pct", FigureKind::kPercent, Direction::kHigher},
     // sec. 2.1 / 3: unambiguous votes are the MVS working; ties and the 3D
     // fallback are how it copes, unlabelled points are lost.

@@ -47,6 +47,7 @@ struct SubjectRecord {
   // Graph statistics; -1 where not computed.
   int64_t naive_edges = -1, refined_edges = -1;
   int64_t rejected_a = -1, rejected_b = -1, rejected_c = -1;
+  int64_t contact_removed = -1;  // mvs.refine.contact_fraction
   int64_t invalid_naive = -1, invalid_refined = -1, valid_naive = -1, valid_refined = -1;
   // MVS labelling statistics; -1 where not computed.
   int64_t label_points = -1, unambiguous = -1, tie = -1, fallback_3d = -1, unlabelled = -1;

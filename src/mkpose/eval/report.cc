@@ -191,6 +191,7 @@ ReportTable GraphTable(const ResultsFolder& r) {
   const CsvTable& g = r.graph;
   for (const char* c :
        {"naive_edges", "refined_edges", "rejected_a", "rejected_b", "rejected_c",
+        "contact_removed",
         "invalid_naive", "invalid_refined", "valid_naive", "valid_refined"}) {
     int col = g.Column(c);
     if (col < 0) continue;

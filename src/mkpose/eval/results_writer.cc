@@ -97,7 +97,7 @@ ResultsWriter::ResultsWriter(const fs::path& dir, const ResultsHeader& header, b
   if (header_.mvs_enabled && header_.mvs_available) {
     graph_ = OpenOut(partial_ / "graph.csv");
     graph_ << "frame_set,subject,naive_edges,refined_edges,rejected_a,rejected_b,rejected_c,"
-              "invalid_naive,invalid_refined,valid_naive,valid_refined\n";
+              "contact_removed,invalid_naive,invalid_refined,valid_naive,valid_refined\n";
     labels_ = OpenOut(partial_ / "labels.csv");
     labels_ << "frame_set,subject,points,unambiguous,tie,fallback_3d,unlabelled\n";
   }
@@ -171,7 +171,7 @@ void ResultsWriter::Add(const FrameRecord& r) {
     if (graph_.is_open() && s.naive_edges >= 0 && s.refined_edges >= 0) {
       graph_ << r.frame_set << ',' << s.subject << ',' << s.naive_edges << ',' << s.refined_edges
              << ',' << I(s.rejected_a) << ',' << I(s.rejected_b) << ',' << I(s.rejected_c)
-             << ',' << I(s.invalid_naive) << ',' << I(s.invalid_refined) << ','
+             << ',' << I(s.contact_removed) << ',' << I(s.invalid_naive) << ',' << I(s.invalid_refined) << ','
              << I(s.valid_naive) << ',' << I(s.valid_refined) << '\n';
       ++graph_rows_;
       naive_sum_ += s.naive_edges;
@@ -179,6 +179,7 @@ void ResultsWriter::Add(const FrameRecord& r) {
       rejected_sum_[0] += std::max<int64_t>(0, s.rejected_a);
       rejected_sum_[1] += std::max<int64_t>(0, s.rejected_b);
       rejected_sum_[2] += std::max<int64_t>(0, s.rejected_c);
+      contact_removed_sum_ += std::max<int64_t>(0, s.contact_removed);
       if (s.invalid_naive >= 0 && s.invalid_refined >= 0 && s.valid_naive >= 0 &&
           s.valid_refined >= 0) {
         ++truth_graph_rows_;
@@ -307,6 +308,7 @@ std::string ResultsWriter::SummaryJson(double wall_seconds) const {
     g.Set("rejected_a_pct", Json::NumberOrNull(Pct(rejected_sum_[0], naive_sum_)));
     g.Set("rejected_b_pct", Json::NumberOrNull(Pct(rejected_sum_[1], naive_sum_)));
     g.Set("rejected_c_pct", Json::NumberOrNull(Pct(rejected_sum_[2], naive_sum_)));
+    g.Set("contact_removed_pct", Json::NumberOrNull(Pct(contact_removed_sum_, naive_sum_)));
     const bool truth = truth_graph_rows_ > 0;
     g.Set("invalid_naive_pct", truth ? Json::NumberOrNull(Pct(invalid_naive_sum_, naive_sum_)) : Json());
     g.Set("invalid_refined_pct",

@@ -81,7 +81,7 @@ class ResultsWriter {
   // Graph and label sums over subject rows.
   int64_t graph_rows_ = 0, naive_sum_ = 0, refined_sum_ = 0, invalid_naive_sum_ = 0,
           invalid_refined_sum_ = 0, valid_naive_sum_ = 0, valid_refined_sum_ = 0,
-          truth_graph_rows_ = 0, rejected_sum_[3] = {0, 0, 0};
+          truth_graph_rows_ = 0, rejected_sum_[3] = {0, 0, 0}, contact_removed_sum_ = 0;
   int64_t dropped_points_ = 0;
   int64_t label_points_ = 0, unambiguous_ = 0, tie_ = 0, fallback_ = 0, unlabelled_ = 0;
 };

@@ -366,6 +366,7 @@ RunSummary RunSequence(const fs::path& sequence, const fs::path& out,
       sr.rejected_a = so.rejected_a;
       sr.rejected_b = so.rejected_b;
       sr.rejected_c = so.rejected_c;
+      sr.contact_removed = so.contact_removed;
       sr.invalid_naive = so.invalid_naive;
       sr.invalid_refined = so.invalid_refined;
       sr.valid_naive = so.valid_naive;

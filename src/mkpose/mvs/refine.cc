@@ -25,6 +25,12 @@ void RefineOptions::Register(OptionRegistry* r, const std::string& prefix) {
          "rule c compares with the nearest neighbour of any different label (sec. 2.2) "
          "or only of an incompatible one",
          {"different", "incompatible"});
+  r->Add(prefix + ".contact_fraction", &contact_fraction,
+         "contact band (not in the paper): a labelled vertex more than this fraction "
+         "of whose edges rule a rejects is a contact vertex; 0: none");
+  r->Add(prefix + ".contact_edges", &contact_edges,
+         "the edges contact vertices lose: between (those joining two of them) or all",
+         {"between", "all"});
 }
 
 bool RefineOptions::Check(std::string* why) const {
@@ -32,6 +38,10 @@ bool RefineOptions::Check(std::string* why) const {
                       "union or intersection");
   MKPOSE_CHECK_OPTION(rule_c_other == "different" || rule_c_other == "incompatible",
                       rule_c_other, "different or incompatible");
+  MKPOSE_CHECK_OPTION(contact_fraction >= 0 && contact_fraction < 1, contact_fraction,
+                      "in [0, 1): 0 off");
+  MKPOSE_CHECK_OPTION(contact_edges == "between" || contact_edges == "all", contact_edges,
+                      "between or all");
   return true;
 }
 
@@ -115,7 +125,22 @@ Graph RefineGraph(const Graph& naive, const std::vector<int>& labels,
       }
     }
   }
+  // Contact vertices (RefineOptions::contact_fraction): labelled, with more
+  // than that fraction of their entries rejected by rule a.
+  std::vector<uint8_t> contact(n, 0);
+  if (options.contact_fraction > 0)
+    for (int v = 0; v < n; ++v) {
+      const int begin = naive.offsets[v], end = naive.offsets[v + 1];
+      if (labels[v] == 0 || begin == end) continue;
+      int a = 0;
+      for (int e = begin; e < end; ++e) a += check[e] == kRuleA;
+      if (a > options.contact_fraction * (end - begin)) {
+        contact[v] = 1;
+        ++s.contact_vertices;
+      }
+    }
   const bool use_union = options.combine == "union";
+  const bool between = options.contact_edges == "between";
   // The reverse entry t -> v of each entry v -> t: rows are sorted, so
   // visiting v in order meets the entries u -> t (u < t) of each row t in
   // order too, and one cursor per row finds them (no search per entry). The
@@ -148,10 +173,14 @@ Graph RefineGraph(const Graph& naive, const std::vector<int>& labels,
       } else {
         keep = use_union && here;  // no reverse entry: nothing passed there
       }
+      const bool passed = keep;
+      if (between ? contact[v] && contact[t] : contact[v] || contact[t]) keep = false;
       if (v < t) {
         ++s.naive_edges;
         if (keep) {
           ++s.refined_edges;
+        } else if (passed) {
+          ++s.contact_removed;
         } else if (labels[v] != 0 && labels[t] != 0) {
           ++s.removed_labelled_pairs;
         } else {

@@ -28,6 +28,31 @@ struct RefineOptions {
   // would make the edge invalid, neither the same nor adjacent segment; keeps
   // valid edges between an unlabelled point and two adjacent segments).
   std::string rule_c_other = "different";
+  // Not in the paper: the contact band. A labelled vertex more than
+  // contact_fraction of whose naive edges rule a rejects is a contact vertex
+  // (0: none, sec. 2.2 as written). Rule a cuts an edge only where the labels
+  // of its two ends differ, and near a contact the vote's boundary between the
+  // touching parts is a point or two off the true one (a thigh point under the
+  // fingertips labelled LHand, a hand point labelled pelvis), so the edges
+  // between such a point and the other part's boundary points, which carry
+  // the same label, pass the rules and bridge the contact. Both ends of such a
+  // bridge have a mixed neighbourhood: contact vertices. contact_edges says
+  // which edges they lose: "between" (default) the edges joining two contact
+  // vertices, so the band is cut through while each of its points stays joined
+  // to its own part's interior; "all" every edge of a contact vertex.
+  // Synthetic hand_on_hip / arms_cross, 3 s, seeds 1-12 (mean over seeds):
+  //                         invalid kept    valid kept  all joints p90 (truth)
+  //   off (sec. 2.2 rules)  46.2 / 65.7%   >= 98.3%    7.8 / 16.8 cm
+  //   between, 0.1          19.9 / 44.4%   >= 96.3%    7.3 / 18.1 cm
+  //   all, 0.2               8.8 / 36.7%   >= 96.2%    7.7 / 23.8 cm
+  // "all" removes more bridges but also the whole of a limb lying on another
+  // (arms_cross' forearms), which then has no extremum; "between" halves the
+  // resting hand's p90 error (hand_on_hip LHand 9.8 -> 4.6 cm) and leaves the
+  // other joints as they were. With the previous blob's truth labels
+  // (mvs.label.previous_source=truth, the vote alone) "between" keeps 7-13%,
+  // "all" 1-4%, the rules alone 18-30%.
+  double contact_fraction = 0.1;
+  std::string contact_edges = "between";
   void Register(OptionRegistry* registry, const std::string& prefix);
   bool Check(std::string* why) const;
 };
@@ -47,6 +72,11 @@ struct RefineStats {
   // labelled (rules b and c together, under "union" rule c decides).
   int64_t removed_labelled_pairs = 0;
   int64_t removed_mixed_pairs = 0;
+  // RefineOptions::contact_fraction: the contact vertices, and the undirected
+  // edges the rules passed that RefineOptions::contact_edges removed
+  // (refined + removed_labelled + removed_mixed + contact_removed == naive).
+  int64_t contact_vertices = 0;
+  int64_t contact_removed = 0;
 };
 
 // sec. 2.2 on a naive graph (symmetric, rows sorted: as BuildNaiveGraph makes

@@ -514,6 +514,7 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
         so.rejected_a = stats.rejected_a;
         so.rejected_b = stats.rejected_b;
         so.rejected_c = stats.rejected_c;
+        so.contact_removed = stats.contact_removed;
         so.label_points = vote.stats.points;
         so.unambiguous = vote.stats.unambiguous;
         so.tie = vote.stats.tie;
@@ -522,7 +523,7 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
       } else {
         // No previous posture yet: the refined graph is the naive one.
         so.refined_edges = so.naive_edges;
-        so.rejected_a = so.rejected_b = so.rejected_c = 0;
+        so.rejected_a = so.rejected_b = so.rejected_c = so.contact_removed = 0;
       }
       if (!truth.empty()) {
         const EdgeValidity vn = CountEdgeValidity(naive, truth);
