@@ -88,20 +88,21 @@ TEST(Mvs, RestingHandIsKeptAtContactOnset) {
 
 // Issue 6's acceptance figures, NOT MET on arms_cross, so disabled (run it
 // with --gtest_also_run_disabled_tests). Measured on main with the default
-// mvs.refine.contact_fraction = 0.2, 3 s, seeds 1-12 (this test runs seed 1):
-// hand_on_hip keeps 1-24% of the naive invalid edges (mean 8.8%; seed 1
-// 23.3%, seed 3 24%, the ten others <= 16%), valid >= 97.8%, extremity
-// median below the naive graph's on all twelve; arms_cross keeps 20-50%
-// (mean 36.7%; seed 1 20.0%), valid >= 96.3%, extremity median below naive on
-// 7 of 12 (within 3 mm on the others). Without the contact vertices: 35-51%
-// and 55-81%. What limits arms_cross is the labels, not the refinement: with
-// the previous blob's truth labels (mvs.label.previous_source=truth) the same
-// vote and refinement keep 2-4% on both scenarios; with the posture's labels
-// the forearms' labels swap where the hands pass each other, the carried votes
-// spread the swap (fill_and_keep fills the points outside every capsule with
-// them: ~100-200 non-adjacent wrong labels per frame set against ~50 from the
-// capsules alone on seed 1), and the hands are then lost for the rest of the
-// sequence on most seeds, with or without the MVS.
+// contact band (mvs.refine.contact_fraction 0.1, contact_edges between), 3 s,
+// seeds 1-12 (this test runs seed 1): hand_on_hip keeps 14-27% of the naive
+// invalid edges (mean 19.9%, seed 1 19%), valid >= 98.3%, extremity median
+// below the naive graph's on all twelve; arms_cross keeps 30-64% (mean 44%,
+// seed 1 37%), valid >= 96.3%, extremity median below naive on 9 of 12
+// (within 3 mm on the others). sec. 2.2's rules alone: 35-51% and 55-81%.
+// What limits arms_cross is the labels, not the refinement: with the previous
+// blob's truth labels (mvs.label.previous_source=truth) the same vote and
+// refinement keep 7-13% on both scenarios; with the posture's labels the
+// forearms' labels swap where the hands pass each other, the carried votes
+// spread the swap (fill_and_keep gives the points outside every capsule their
+// carried label: ~100-200 non-adjacent wrong labels per frame set after the
+// crossing on seed 1, against ~50 from the capsules alone), and the hands are
+// then lost for the rest of the sequence on most seeds, with or without the
+// MVS.
 TEST_P(SelfContact, DISABLED_IssueFiguresRefinedGraphDropsInvalidEdgesAndImprovesExtremities) {
   const SelfContactRuns r = RunBoth(GetParam());
   const Json& g = r.mvs_summary["graph"];
