@@ -188,6 +188,11 @@ TEST(Mvs, ReportShowsBothRunsSideBySide) {
   const fs::path seq = SyntheticSequence("tpose", 1.0);
   const fs::path on = RunPipeline(seq, "side_on");
   const fs::path off = RunPipeline(seq, "side_off", {"mvs.enabled=false"});
+  // The run's own report has the two edge figures beside the paper's.
+  const std::string run_md = ReadFile(on / "report.md");
+  EXPECT_NE(run_md.find("| invalid edges kept, refined of naive (%) |"), std::string::npos)
+      << run_md;
+  EXPECT_NE(run_md.find("| valid edges kept (%) |"), std::string::npos) << run_md;
   std::string text;
   ASSERT_EQ(RunMkpose("report " + on.string() + " --no-plots --beside " + off.string() +
                           " --labels 'MVS on,MVS off'", &text), 0) << text;
@@ -195,6 +200,7 @@ TEST(Mvs, ReportShowsBothRunsSideBySide) {
   EXPECT_NE(md.find("MVS on"), std::string::npos) << md;
   EXPECT_NE(md.find("MVS off"), std::string::npos) << md;
   EXPECT_NE(md.find("error_vicon_m.median"), std::string::npos) << md;
+  EXPECT_NE(md.find("invalid edges kept by the refinement (%)"), std::string::npos) << md;
   EXPECT_EQ(RunMkpose("report " + on.string() + " --no-plots --labels a,b", &text), 2);
 }
 

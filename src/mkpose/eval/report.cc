@@ -121,6 +121,8 @@ ReportTable Headline(const ResultsFolder& r) {
         Fmt("%.1f", r.Figure("graph.invalid_naive_pct")) + " / " +
             Fmt("%.1f", r.Figure("graph.invalid_refined_pct")),
         "- / ~3 (sec. 3)");
+    row("invalid edges kept by the refinement (%)",
+        Fmt("%.1f", r.Figure("graph.invalid_kept_pct")), "-");
     row("valid edges kept by the refinement (%)",
         Fmt("%.1f", r.Figure("graph.valid_kept_pct")), "-");
   } else {

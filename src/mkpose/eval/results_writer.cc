@@ -398,6 +398,9 @@ std::string ResultsWriter::ReportMd(double wall_seconds) const {
                     Pct(invalid_naive_sum_, naive_sum_), Pct(invalid_refined_sum_, refined_sum_),
                     kPaperInvalidPct);
       s << line;
+      std::snprintf(line, sizeof(line), "| invalid edges kept, refined of naive (%%) | %.1f | - |\n",
+                    Pct(invalid_refined_sum_, invalid_naive_sum_));
+      s << line;
       std::snprintf(line, sizeof(line), "| valid edges kept (%%) | %.1f | - |\n",
                     Pct(valid_refined_sum_, valid_naive_sum_));
       s << line;
