@@ -249,18 +249,20 @@ TEST(RefineGraph, SymmetricInSymmetricOut) {
     for (int& l : labels) l = next(3) == 0 ? 0 : LabelOf(next(2), 1 + next(kNumSegments));
     for (const char* combine : {"union", "intersection"})
       for (double contact : {0.0, 0.1, 0.5})
-      for (const char* edges : {"between", "all"}) {
-        RefineOptions o;
-        o.combine = combine;
-        o.contact_fraction = contact;
-        o.contact_edges = edges;
-        RefineStats s;
-        const Graph refined = RefineGraph(naive, labels, o, &s);
-        EXPECT_TRUE(IsSymmetric(refined)) << "trial " << trial << " " << combine;
-        EXPECT_EQ(refined.num_edges(), s.refined_edges) << "trial " << trial;
-        ExpectCountsAddUp(s);
-        if (contact == 0) EXPECT_EQ(s.contact_vertices + s.contact_removed, 0);
-      }
+        for (const char* edges : {"between", "all"}) {
+          RefineOptions o;
+          o.combine = combine;
+          o.contact_fraction = contact;
+          o.contact_edges = edges;
+          RefineStats s;
+          const Graph refined = RefineGraph(naive, labels, o, &s);
+          EXPECT_TRUE(IsSymmetric(refined)) << "trial " << trial << " " << combine;
+          EXPECT_EQ(refined.num_edges(), s.refined_edges) << "trial " << trial;
+          ExpectCountsAddUp(s);
+          if (contact == 0) {
+            EXPECT_EQ(s.contact_vertices + s.contact_removed, 0);
+          }
+        }
   }
 }
 
@@ -348,7 +350,9 @@ TEST(RefineGraph, TheContactBandIsCutThrough) {
   EXPECT_EQ(CountEdgeValidity(isolated, c.truth).invalid, 0);
   EXPECT_EQ(sa.contact_vertices, s.contact_vertices);
   for (int v = 0; v < static_cast<int>(c.points.size()); ++v)
-    if (in_band(v)) EXPECT_EQ(isolated.offsets[v + 1] - isolated.offsets[v], 0) << v;
+    if (in_band(v)) {
+      EXPECT_EQ(isolated.offsets[v + 1] - isolated.offsets[v], 0) << v;
+    }
   EXPECT_GT(sa.contact_removed, s.contact_removed);
   ExpectCountsAddUp(sa);
 }
@@ -378,12 +382,17 @@ TEST(RefineGraph, ContactNeedsMoreThanTheFraction) {
   EXPECT_EQ(RefineGraph(naive, labels, o, &s).num_edges(), 4);
   EXPECT_EQ(s.contact_vertices, 2);
   EXPECT_EQ(s.contact_removed, 0);
-  // An unlabelled vertex is never one: rules b and c decide its edges.
-  std::vector<int> unlabelled = labels;
-  unlabelled[0] = 0;
+  // The band is what rule a rejects: with rule a off there is none, although
+  // vertex 0 still touches a non-adjacent segment.
   o.contact_edges = "all";
-  EXPECT_EQ(RefineGraph(naive, unlabelled, o, &s).num_edges(),
-            RefineGraph(naive, unlabelled, Paper()).num_edges());
+  o.rule_a = false;
+  EXPECT_EQ(RefineGraph(naive, labels, o, &s).num_edges(), 5);
+  EXPECT_EQ(s.contact_vertices, 0);
+  // An unlabelled vertex between non-adjacent labels is never one: rules b
+  // and c decide its edges (rule c keeps the nearest label's, 1 cm here).
+  o.rule_a = true;
+  const Graph mixed = MakeGraph(3, {{0, 1, 0.01f}, {0, 2, 0.02f}});
+  EXPECT_EQ(RefineGraph(mixed, {0, kLHand, kTorso}, o, &s).num_edges(), 1);
   EXPECT_EQ(s.contact_vertices, 0);
 }
 

@@ -171,8 +171,9 @@ void ResultsWriter::Add(const FrameRecord& r) {
     if (graph_.is_open() && s.naive_edges >= 0 && s.refined_edges >= 0) {
       graph_ << r.frame_set << ',' << s.subject << ',' << s.naive_edges << ',' << s.refined_edges
              << ',' << I(s.rejected_a) << ',' << I(s.rejected_b) << ',' << I(s.rejected_c)
-             << ',' << I(s.contact_removed) << ',' << I(s.invalid_naive) << ',' << I(s.invalid_refined) << ','
-             << I(s.valid_naive) << ',' << I(s.valid_refined) << '\n';
+             << ',' << I(s.contact_removed) << ',' << I(s.invalid_naive) << ','
+             << I(s.invalid_refined) << ',' << I(s.valid_naive) << ',' << I(s.valid_refined)
+             << '\n';
       ++graph_rows_;
       naive_sum_ += s.naive_edges;
       refined_sum_ += s.refined_edges;

@@ -62,6 +62,9 @@ Graph RefineGraph(const Graph& naive, const std::vector<int>& labels,
   RefineStats s;
   const float inf = std::numeric_limits<float>::infinity();
   const bool incompatible_only = options.rule_c_other == "incompatible";
+  // Contact vertices (RefineOptions::contact_fraction): labelled, with more
+  // than that fraction of their entries rejected by rule a.
+  std::vector<uint8_t> contact(n, 0);
   for (int v = 0; v < n; ++v) {
     const int lv = labels[v];
     const int begin = naive.offsets[v], end = naive.offsets[v + 1];
@@ -85,6 +88,7 @@ Graph RefineGraph(const Graph& naive, const std::vector<int>& labels,
         }
       }
     }
+    int rejected_a_here = 0;
     for (int e = begin; e < end; ++e) {
       const int ln = labels[naive.targets[e]];
       uint8_t c = kAccepted;
@@ -115,6 +119,7 @@ Graph RefineGraph(const Graph& naive, const std::vector<int>& labels,
           break;
         case kRuleA:
           ++s.rejected_a;
+          ++rejected_a_here;
           break;
         case kRuleB:
           ++s.rejected_b;
@@ -124,21 +129,13 @@ Graph RefineGraph(const Graph& naive, const std::vector<int>& labels,
           break;
       }
     }
-  }
-  // Contact vertices (RefineOptions::contact_fraction): labelled, with more
-  // than that fraction of their entries rejected by rule a.
-  std::vector<uint8_t> contact(n, 0);
-  if (options.contact_fraction > 0)
-    for (int v = 0; v < n; ++v) {
-      const int begin = naive.offsets[v], end = naive.offsets[v + 1];
-      if (labels[v] == 0 || begin == end) continue;
-      int a = 0;
-      for (int e = begin; e < end; ++e) a += check[e] == kRuleA;
-      if (a > options.contact_fraction * (end - begin)) {
-        contact[v] = 1;
-        ++s.contact_vertices;
-      }
+    // Only a labelled vertex has rule a rejections.
+    if (options.contact_fraction > 0 &&
+        rejected_a_here > options.contact_fraction * (end - begin)) {
+      contact[v] = 1;
+      ++s.contact_vertices;
     }
+  }
   const bool use_union = options.combine == "union";
   const bool between = options.contact_edges == "between";
   // The reverse entry t -> v of each entry v -> t: rows are sorted, so

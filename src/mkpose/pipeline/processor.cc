@@ -1,5 +1,3 @@
-#include <cstdio>
-#include <cstdlib>
 #include "mkpose/pipeline/processor.h"
 
 #include <map>
@@ -503,23 +501,6 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
         voter.SetPrevious(cameras, prev.frame, set->index, prev.points, prev_labels, prev.views,
                           posture, &prev.projections);
         VoteResult vote = voter.Vote(points, views);
-        if (getenv("MKPOSE_DBG2") && prev.truth.size() == prev_labels.size() && truth.size() == vote.labels.size()) {
-          LabelOptions lo2 = o.mvs.label; lo2.previous_votes = "off";
-          const std::vector<int> caps_only = LabelPreviousPoints(prev.points, posture, lo2, nullptr, {});
-          int cw = 0, fw = 0, kw = 0, fr = 0, kr = 0, pw = 0, vw = 0, vwc = 0, nconf = 0;
-          for (size_t i = 0; i < caps_only.size(); ++i) {
-            if (!prev.truth[i]) continue;
-            const bool bad = prev_labels[i] && EdgeInvalid(prev_labels[i], prev.truth[i]);
-            pw += bad;
-            if (caps_only[i] && EdgeInvalid(caps_only[i], prev.truth[i])) ++cw;
-            if (caps_only[i] == 0 && prev_labels[i]) { if (bad) ++fw; else ++fr; }
-            if (caps_only[i] && caps_only[i] != prev_labels[i] && prev_labels[i]) { if (bad) ++kw; else ++kr; }
-          }
-          const std::vector<int> conf = ConfidentLabels(vote);
-          for (size_t i = 0; i < truth.size(); ++i) if (truth[i] && vote.labels[i] && EdgeInvalid(vote.labels[i], truth[i])) { ++vw; if (conf[i]) ++vwc; }
-          for (size_t i = 0; i < conf.size(); ++i) nconf += conf[i] != 0;
-          fprintf(stderr, "DBG3 %d prev nonadj wrong %d: capsule-only %d; filled wrong %d right %d; kept wrong %d right %d | vote nonadj wrong %d (confident %d) conf %d/%zu\n", set->index, pw, cw, fw, fr, kw, kr, vw, vwc, nconf, conf.size());
-        }
         projections = std::move(vote.projections);
         out->stage_ms[kStageVote] += clock.ElapsedMs();
         clock.Restart();
@@ -575,7 +556,7 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
       prev.capsules = so.capsules;
       prev.mvs_labels = carry_confident ? std::move(carried) : mvs_labels;
       prev.projections = std::move(projections);
-      if (o.mvs.label.previous_source == "truth" || getenv("MKPOSE_DBG2")) prev.truth = truth;
+      if (o.mvs.label.previous_source == "truth") prev.truth = truth;
     }
     if (keep) {
       so.points = points;

@@ -61,8 +61,8 @@ struct SubjectOutput {
   double fit_cost = 0;
   // Graph and MVS statistics, -1 where not computed.
   int64_t naive_edges = -1, refined_edges = -1, rejected_a = -1, rejected_b = -1,
-          rejected_c = -1, contact_removed = -1, invalid_naive = -1, invalid_refined = -1, valid_naive = -1,
-          valid_refined = -1;
+          rejected_c = -1, contact_removed = -1, invalid_naive = -1, invalid_refined = -1,
+          valid_naive = -1, valid_refined = -1;
   int64_t label_points = -1, unambiguous = -1, tie = -1, fallback_3d = -1, unlabelled = -1;
   // Kept only when asked for (views/ dump): the blob, its labels and edges.
   std::vector<Eigen::Vector3f> points;
