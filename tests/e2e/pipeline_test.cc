@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <set>
 
 #include "mkpose/eval/json.h"
@@ -49,6 +50,58 @@ TEST(Pipeline, TPoseWithinTheIssuesErrorBounds) {
   EXPECT_EQ(static_cast<int>(sets_seen.size()), frame_sets);
   EXPECT_GE(summary["frame_sets_with_posture"].AsNumber(), 0.8 * frame_sets);
   EXPECT_EQ(summary["frame_sets_initialisation"].AsNumber(), 1);
+}
+
+// views/landmarks.csv: what the fit was given at the dumped frame set. In the
+// T-pose every landmark sits on its own body part (truth labels of points.csv)
+// and the primary ones are the AGEX extrema.
+TEST(Pipeline, ViewsShowTheLandmarksOnTheirBodyParts) {
+  const fs::path seq = SyntheticSequence("tpose", 3.0);
+  const fs::path out = RunPipeline(seq, "tpose_views");
+  const Json frame = ReadJsonFile(out / "views" / "frame.json");
+  const auto frames = ReadCsv(out / "frames.csv");
+  bool found = false;
+  for (size_t r = 1; r < frames.size(); ++r)
+    if (frames[r][0] == std::to_string(static_cast<int>(frame["frame_set"].AsNumber()))) {
+      found = true;
+      EXPECT_NEAR(std::stod(frames[r][Column(frames[0], "time_s")]),
+                  frame["time_s"].AsNumber(), 1e-6);
+    }
+  EXPECT_TRUE(found) << "views/frame.json names a frame set frames.csv does not have";
+  std::map<int, int> truth;  // vertex -> truth label
+  const auto points = ReadCsv(out / "views" / "points.csv");
+  ASSERT_GT(points.size(), 100u);
+  const int index = Column(points[0], "index"), label = Column(points[0], "truth_label");
+  for (size_t r = 1; r < points.size(); ++r)
+    truth[std::stoi(points[r][index])] = std::stoi(points[r][label]);
+  // FORMAT.md segments: a landmark's own part or the one its joint joins.
+  const std::map<std::string, std::set<int>> parts = {
+      {"Head", {1}},        {"LHand", {6}},       {"RHand", {9}},        {"LFoot", {12}},
+      {"RFoot", {15}},      {"Neck", {1, 2}},     {"LWrist", {5, 6}},    {"LElbow", {4, 5}},
+      {"RWrist", {8, 9}},   {"RElbow", {7, 8}},   {"LAnkle", {11, 12}},  {"LKnee", {10, 11}},
+      {"RAnkle", {14, 15}}, {"RKnee", {13, 14}}};
+  const auto rows = ReadCsv(out / "views" / "landmarks.csv");
+  ASSERT_FALSE(rows.empty());
+  const int kind = Column(rows[0], "kind"), name = Column(rows[0], "name"),
+            vertex = Column(rows[0], "vertex");
+  std::set<int> extrema, primary;
+  std::set<std::string> named;
+  for (size_t r = 1; r < rows.size(); ++r) {
+    const int v = std::stoi(rows[r][vertex]);
+    ASSERT_TRUE(truth.count(v)) << "landmark vertex " << v << " is no blob point";
+    if (rows[r][kind] == "extremum") {
+      extrema.insert(v);
+      continue;
+    }
+    if (rows[r][kind] == "primary") primary.insert(v);
+    named.insert(rows[r][name]);
+    ASSERT_TRUE(parts.count(rows[r][name])) << rows[r][name];
+    EXPECT_TRUE(parts.at(rows[r][name]).count(truth[v]))
+        << rows[r][name] << " on a point of segment " << truth[v];
+  }
+  EXPECT_EQ(extrema.size(), 5u);
+  EXPECT_EQ(primary, extrema);
+  EXPECT_GE(named.size(), 12u) << "most secondary landmarks are found in a T-pose";
 }
 
 // frames.csv without its timing columns.

@@ -58,14 +58,17 @@ std::string F6(double v) {
 void WriteViews(const fs::path& dir, const FrameOutput& out, const FrameSet* set,
                 const std::vector<KinectCalibration>& calibrations,
                 const std::vector<std::string>& subject_names,
-                const std::vector<int>& subject_of, const SkeletonSample* vicon) {
+                const std::vector<int>& subject_of, const SkeletonSample* vicon,
+                double time_s) {
   fs::create_directories(dir);
   std::ofstream points(dir / "points.csv"), naive(dir / "naive_edges.csv"),
-      refined(dir / "refined_edges.csv"), skeleton(dir / "skeleton.csv");
+      refined(dir / "refined_edges.csv"), skeleton(dir / "skeleton.csv"),
+      landmarks(dir / "landmarks.csv");
   points << "subject,index,x,y,z,truth_label,mvs_label\n";
   naive << "subject,i,j,invalid\n";
   refined << "subject,i,j,invalid\n";
   skeleton << "subject,joint,x,y,z,vicon_x,vicon_y,vicon_z\n";
+  landmarks << "subject,kind,name,vertex,x,y,z\n";
   for (size_t s = 0; s < out.subjects.size(); ++s) {
     const SubjectOutput& so = out.subjects[s];
     const std::string name = subject_of[s] >= 0 ? subject_names[subject_of[s]]
@@ -86,6 +89,15 @@ void WriteViews(const fs::path& dir, const FrameOutput& out, const FrameSet* set
     };
     edges(naive, so.naive_edge_list);
     edges(refined, so.refined_edge_list);
+    auto landmark = [&](const char* kind, const std::string& what, int vertex,
+                        const Eigen::Vector3f& p) {
+      landmarks << name << ',' << kind << ',' << what << ',' << vertex << ',' << F6(p.x())
+                << ',' << F6(p.y()) << ',' << F6(p.z()) << '\n';
+    };
+    for (size_t e = 0; e < so.extrema.size(); ++e)
+      landmark("extremum", std::to_string(e + 1), so.extrema[e], so.points[so.extrema[e]]);
+    for (const SubjectOutput::Landmark& l : so.landmarks)
+      landmark(l.primary ? "primary" : "secondary", l.name, l.vertex, l.position);
     if (!so.has_posture) continue;
     for (int j = 0; j < kNumJoints; ++j) {
       skeleton << name << ',' << JointName(j) << ',' << F6(so.joints[j].x()) << ','
@@ -129,7 +141,7 @@ void WriteViews(const fs::path& dir, const FrameOutput& out, const FrameSet* set
     }
   }
   std::ofstream frame(dir / "frame.json");
-  frame << "{\"frame_set\": " << out.frame_set << "}\n";
+  frame << "{\"frame_set\": " << out.frame_set << ", \"time_s\": " << F6(time_s) << "}\n";
 }
 
 // Reads and prepares frame sets (decode, background, foreground; the voxel
@@ -385,7 +397,7 @@ RunSummary RunSequence(const fs::path& sequence, const fs::path& out,
       if (any) {
         WriteViews(writer.dir().string() + ".partial/views", fo,
                    set_ptr, calibrations, info.subjects,
-                   subject_of, vicon ? &vs : nullptr);
+                   subject_of, vicon ? &vs : nullptr, rec.time_s);
         views_written = true;
       }
     }

@@ -564,6 +564,15 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
       so.mvs_labels = mvs_labels;
       so.naive_edge_list = EdgeList(naive);
       if (graph != &naive) so.refined_edge_list = EdgeList(*graph);
+      so.extrema = est.extrema;
+      for (int l = 0; l < kNumPrimary; ++l)
+        if (est.primary_vertex[l] >= 0)
+          so.landmarks.push_back({PrimaryName(l), true, est.primary_vertex[l],
+                                  est.primary_position[l]});
+      for (int l = 0; l < kNumSecondary; ++l)
+        if (est.secondary_vertex[l] >= 0)
+          so.landmarks.push_back({SecondaryName(l), false, est.secondary_vertex[l],
+                                  est.secondary_position[l]});
     }
     out->subjects.push_back(std::move(so));
   }

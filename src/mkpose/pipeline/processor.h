@@ -68,6 +68,18 @@ struct SubjectOutput {
   std::vector<Eigen::Vector3f> points;
   std::vector<int> truth_labels, mvs_labels;
   std::vector<std::pair<int, int>> naive_edge_list, refined_edge_list;
+  // The AGEX extrema (blob vertices, in the order found) and the landmarks
+  // the tracker assigned (views/landmarks.csv): name, blob vertex (a
+  // secondary landmark's ring vertex nearest its centroid), position (the
+  // ring's centroid for a secondary one).
+  struct Landmark {
+    std::string name;
+    bool primary = true;
+    int vertex = -1;
+    Eigen::Vector3f position;
+  };
+  std::vector<Landmark> landmarks;
+  std::vector<int> extrema;
 };
 
 struct FrameOutput {
