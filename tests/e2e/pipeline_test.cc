@@ -8,6 +8,7 @@
 #include <set>
 
 #include "mkpose/eval/json.h"
+#include "mkpose/geometry/body.h"
 #include "mkpose/io/recording.h"
 #include "mkpose/io/sequence.h"
 #include "mkpose/io/vicon.h"
@@ -52,10 +53,10 @@ TEST(Pipeline, TPoseWithinTheIssuesErrorBounds) {
   EXPECT_EQ(summary["frame_sets_initialisation"].AsNumber(), 1);
 }
 
-// views/landmarks.csv: what the fit was given at the dumped frame set. In the
-// T-pose every landmark sits on its own body part (truth labels of points.csv)
-// and the primary ones are the AGEX extrema.
-TEST(Pipeline, ViewsShowTheLandmarksOnTheirBodyParts) {
+// views/landmarks.csv and votes.csv: what the fit and the vote were given at
+// the dumped frame set. In the T-pose every landmark sits on its own body part
+// (truth labels of points.csv) and the primary ones are the AGEX extrema.
+TEST(Pipeline, ViewsShowTheLandmarksAndTheVotes) {
   const fs::path seq = SyntheticSequence("tpose", 3.0);
   const fs::path out = RunPipeline(seq, "tpose_views");
   const Json frame = ReadJsonFile(out / "views" / "frame.json");
@@ -102,6 +103,37 @@ TEST(Pipeline, ViewsShowTheLandmarksOnTheirBodyParts) {
   EXPECT_EQ(extrema.size(), 5u);
   EXPECT_EQ(primary, extrema);
   EXPECT_GE(named.size(), 12u) << "most secondary landmarks are found in a T-pose";
+
+  // views/votes.csv: each Kinect's vote per point. The label the point got is
+  // one the cameras voted for, and in the T-pose the votes are right but at
+  // the boundaries between adjacent parts (the capsules' radii are median
+  // distances, so the labelled previous parts do not end where the truth's do).
+  const auto votes = ReadCsv(out / "views" / "votes.csv");
+  ASSERT_EQ(votes.size(), points.size());
+  ASSERT_EQ(votes[0].size(), 6u) << "subject, index and one column per Kinect";
+  const int mvs = Column(points[0], "mvs_label");
+  int cast = 0, right = 0, near = 0, voted_points = 0, among = 0;
+  for (size_t r = 1; r < votes.size(); ++r) {
+    ASSERT_EQ(votes[r][1], points[r][index]);
+    const int t = std::stoi(points[r][label]), m = std::stoi(points[r][mvs]);
+    bool any = false, has = false;
+    for (size_t k = 2; k < votes[r].size(); ++k) {
+      const int v = std::stoi(votes[r][k]);
+      if (v == 0) continue;
+      any = true;
+      has = has || v == m;
+      ++cast;
+      right += v == t;
+      near += !EdgeInvalid(v, t);
+    }
+    voted_points += any;
+    among += any && has;
+  }
+  EXPECT_EQ(among, voted_points) << "a voted point's label is one of its votes";
+  EXPECT_GT(voted_points, 0.9 * (votes.size() - 1));
+  EXPECT_GE(right, 0.8 * cast) << right << " of " << cast << " camera votes right";
+  EXPECT_GE(near, 0.995 * cast) << near << " of " << cast
+                                << " camera votes for the part or an adjacent one";
 }
 
 // frames.csv without its timing columns.

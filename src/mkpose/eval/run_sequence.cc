@@ -63,12 +63,15 @@ void WriteViews(const fs::path& dir, const FrameOutput& out, const FrameSet* set
   fs::create_directories(dir);
   std::ofstream points(dir / "points.csv"), naive(dir / "naive_edges.csv"),
       refined(dir / "refined_edges.csv"), skeleton(dir / "skeleton.csv"),
-      landmarks(dir / "landmarks.csv");
+      landmarks(dir / "landmarks.csv"), votes(dir / "votes.csv");
   points << "subject,index,x,y,z,truth_label,mvs_label\n";
   naive << "subject,i,j,invalid\n";
   refined << "subject,i,j,invalid\n";
   skeleton << "subject,joint,x,y,z,vicon_x,vicon_y,vicon_z\n";
   landmarks << "subject,kind,name,vertex,x,y,z\n";
+  votes << "subject,index";
+  for (size_t k = 0; k < calibrations.size(); ++k) votes << ",k" << k;
+  votes << '\n';
   for (size_t s = 0; s < out.subjects.size(); ++s) {
     const SubjectOutput& so = out.subjects[s];
     const std::string name = subject_of[s] >= 0 ? subject_names[subject_of[s]]
@@ -87,6 +90,12 @@ void WriteViews(const fs::path& dir, const FrameOutput& out, const FrameSet* set
         f << '\n';
       }
     };
+    if (so.vote_cameras == static_cast<int>(calibrations.size()))
+      for (size_t i = 0; i < so.points.size(); ++i) {
+        votes << name << ',' << i;
+        for (int k = 0; k < so.vote_cameras; ++k) votes << ',' << so.camera_votes[i * so.vote_cameras + k];
+        votes << '\n';
+      }
     edges(naive, so.naive_edge_list);
     edges(refined, so.refined_edge_list);
     auto landmark = [&](const char* kind, const std::string& what, int vertex,

@@ -329,7 +329,8 @@ VoteResult MultiViewVoter::Vote(const std::vector<Eigen::Vector3f>& points,
   s.cameras.resize(views_.size());
   // votes[i * K + k]: camera k's vote for point i (0: none).
   const size_t K = views_.size();
-  std::vector<int> votes(n * K, 0);
+  std::vector<int>& votes = result.camera_votes;
+  votes.assign(n * K, 0);
   result.projections.resize(K);
   for (size_t k = 0; k < K; ++k) {
     const View& view = views_[k];

@@ -149,6 +149,9 @@ struct VoteResult {
   // adjacent (a contact: the majority then decided, or the point stayed
   // unlabelled with VoteOptions::contested_unlabelled).
   std::vector<uint8_t> split;
+  // camera_votes[i * cameras + k]: the label camera k voted for point i (0:
+  // no vote), before the tally; `cameras` = stats.cameras.size().
+  std::vector<int> camera_votes;
   VoteStats stats;
   // Per camera: the current points' projections and visibility, which the
   // next frame set's SetPrevious() may reuse (these points are its previous).

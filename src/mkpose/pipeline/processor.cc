@@ -509,6 +509,10 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
         out->stage_ms[kStageRefine] += clock.ElapsedMs();
         graph = &refined;
         if (carry_confident) carried = ConfidentLabels(vote);
+        if (keep) {
+          so.vote_cameras = static_cast<int>(vote.stats.cameras.size());
+          so.camera_votes = std::move(vote.camera_votes);
+        }
         mvs_labels = std::move(vote.labels);
         so.refined_edges = stats.refined_edges;
         so.rejected_a = stats.rejected_a;

@@ -67,6 +67,9 @@ struct SubjectOutput {
   // Kept only when asked for (views/ dump): the blob, its labels and edges.
   std::vector<Eigen::Vector3f> points;
   std::vector<int> truth_labels, mvs_labels;
+  // Each Kinect's vote per point (VoteResult::camera_votes; empty: no vote).
+  int vote_cameras = 0;
+  std::vector<int> camera_votes;
   std::vector<std::pair<int, int>> naive_edge_list, refined_edge_list;
   // The AGEX extrema (blob vertices, in the order found) and the landmarks
   // the tracker assigned (views/landmarks.csv): name, blob vertex (a
