@@ -97,12 +97,16 @@ TEST(Mvs, RestingHandIsKeptAtContactOnset) {
 // What limits arms_cross is the labels, not the refinement: with the previous
 // blob's truth labels (mvs.label.previous_source=truth) the same vote and
 // refinement keep 7-13% on both scenarios; with the posture's labels the
-// forearms' labels swap where the hands pass each other, the carried votes
-// spread the swap (fill_and_keep gives the points outside every capsule their
-// carried label: ~100-200 non-adjacent wrong labels per frame set after the
-// crossing on seed 1, against ~50 from the capsules alone), and the hands are
-// then lost for the rest of the sequence on most seeds, with or without the
-// MVS.
+// hands' labels swap where they pass each other (views/votes.csv at frame set
+// 52 of seed 1: each camera's votes for hand points about half wrong, with
+// DIS at any preset or Farneback: two ~15 px hands moving ~10 px per frame
+// set in opposite directions), the tracker gives the hand extrema to the
+// hands by nearness to the previous posture and swaps them (on 6 of 12 seeds
+// even with truth previous labels), the carried votes spread the swap
+// (fill_and_keep gives the points outside every capsule their carried label:
+// ~100-200 non-adjacent wrong labels per frame set after the crossing on seed
+// 1, against ~50 from the capsules alone), and the hands are then lost for the
+// rest of the sequence on most seeds, with or without the MVS.
 TEST_P(SelfContact, DISABLED_IssueFiguresRefinedGraphDropsInvalidEdgesAndImprovesExtremities) {
   const SelfContactRuns r = RunBoth(GetParam());
   const Json& g = r.mvs_summary["graph"];
