@@ -90,10 +90,11 @@ void WriteViews(const fs::path& dir, const FrameOutput& out, const FrameSet* set
         f << '\n';
       }
     };
-    if (so.vote_cameras == static_cast<int>(calibrations.size()))
+    const size_t cameras = calibrations.size();
+    if (cameras > 0 && so.camera_votes.size() == so.points.size() * cameras)
       for (size_t i = 0; i < so.points.size(); ++i) {
         votes << name << ',' << i;
-        for (int k = 0; k < so.vote_cameras; ++k) votes << ',' << so.camera_votes[i * so.vote_cameras + k];
+        for (size_t k = 0; k < cameras; ++k) votes << ',' << so.camera_votes[i * cameras + k];
         votes << '\n';
       }
     edges(naive, so.naive_edge_list);
@@ -103,10 +104,18 @@ void WriteViews(const fs::path& dir, const FrameOutput& out, const FrameSet* set
       landmarks << name << ',' << kind << ',' << what << ',' << vertex << ',' << F6(p.x())
                 << ',' << F6(p.y()) << ',' << F6(p.z()) << '\n';
     };
-    for (size_t e = 0; e < so.extrema.size(); ++e)
-      landmark("extremum", std::to_string(e + 1), so.extrema[e], so.points[so.extrema[e]]);
-    for (const SubjectOutput::Landmark& l : so.landmarks)
-      landmark(l.primary ? "primary" : "secondary", l.name, l.vertex, l.position);
+    const PostureEstimate& est = so.estimate;
+    for (size_t e = 0; e < est.extrema.size(); ++e)
+      landmark("extremum", std::to_string(e + 1), est.extrema[e], so.points[est.extrema[e]]);
+    for (int l = 0; l < kNumPrimary; ++l)
+      if (est.primary_vertex[l] >= 0)
+        landmark("primary", PrimaryName(l), est.primary_vertex[l], est.primary_position[l]);
+    // A secondary landmark's position is its ring's centroid, the vertex the
+    // ring point nearest it.
+    for (int l = 0; l < kNumSecondary; ++l)
+      if (est.secondary_vertex[l] >= 0)
+        landmark("secondary", SecondaryName(l), est.secondary_vertex[l],
+                 est.secondary_position[l]);
     if (!so.has_posture) continue;
     for (int j = 0; j < kNumJoints; ++j) {
       skeleton << name << ',' << JointName(j) << ',' << F6(so.joints[j].x()) << ','

@@ -509,10 +509,7 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
         out->stage_ms[kStageRefine] += clock.ElapsedMs();
         graph = &refined;
         if (carry_confident) carried = ConfidentLabels(vote);
-        if (keep) {
-          so.vote_cameras = static_cast<int>(vote.stats.cameras.size());
-          so.camera_votes = std::move(vote.camera_votes);
-        }
+        if (keep) so.camera_votes = std::move(vote.camera_votes);
         mvs_labels = std::move(vote.labels);
         so.refined_edges = stats.refined_edges;
         so.rejected_a = stats.rejected_a;
@@ -568,15 +565,7 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
       so.mvs_labels = mvs_labels;
       so.naive_edge_list = EdgeList(naive);
       if (graph != &naive) so.refined_edge_list = EdgeList(*graph);
-      so.extrema = est.extrema;
-      for (int l = 0; l < kNumPrimary; ++l)
-        if (est.primary_vertex[l] >= 0)
-          so.landmarks.push_back({PrimaryName(l), true, est.primary_vertex[l],
-                                  est.primary_position[l]});
-      for (int l = 0; l < kNumSecondary; ++l)
-        if (est.secondary_vertex[l] >= 0)
-          so.landmarks.push_back({SecondaryName(l), false, est.secondary_vertex[l],
-                                  est.secondary_position[l]});
+      so.estimate = est;
     }
     out->subjects.push_back(std::move(so));
   }

@@ -16,6 +16,7 @@
 #include "mkpose/io/pcd.h"
 #include "mkpose/io/recording.h"
 #include "mkpose/io/sequence.h"
+#include "mkpose/skeleton/posture_tracker.h"
 #include "mkpose/util/options.h"
 
 namespace mkpose {
@@ -67,22 +68,13 @@ struct SubjectOutput {
   // Kept only when asked for (views/ dump): the blob, its labels and edges.
   std::vector<Eigen::Vector3f> points;
   std::vector<int> truth_labels, mvs_labels;
-  // Each Kinect's vote per point (VoteResult::camera_votes; empty: no vote).
-  int vote_cameras = 0;
+  // Each Kinect's vote per point (VoteResult::camera_votes, points.size()
+  // times the cameras; empty: no vote).
   std::vector<int> camera_votes;
   std::vector<std::pair<int, int>> naive_edge_list, refined_edge_list;
-  // The AGEX extrema (blob vertices, in the order found) and the landmarks
-  // the tracker assigned (views/landmarks.csv): name, blob vertex (a
-  // secondary landmark's ring vertex nearest its centroid), position (the
-  // ring's centroid for a secondary one).
-  struct Landmark {
-    std::string name;
-    bool primary = true;
-    int vertex = -1;
-    Eigen::Vector3f position;
-  };
-  std::vector<Landmark> landmarks;
-  std::vector<int> extrema;
+  // The tracker's answer: AGEX extrema and the landmarks it assigned
+  // (views/landmarks.csv).
+  PostureEstimate estimate;
 };
 
 struct FrameOutput {
