@@ -121,6 +121,46 @@ TEST(Landmarks, TrackingLeavesFarLabelsUnassigned) {
   EXPECT_GE(v[kLmHead], 0);
 }
 
+// Two hand extrema 4 cm apart are one hand seen twice: the label nearer its
+// prediction keeps its extremum, the other is left unassigned; hands farther
+// apart, feet alike, one hand unassigned or the rule off change nothing.
+TEST(Landmarks, CoincidentHandExtremaAreOneHand) {
+  // Head, two tips of one hand 4 cm apart, a third point 20 cm away, feet
+  // 4 cm apart.
+  const std::vector<Eigen::Vector3f> points = {
+      {0, 0, 1.75}, {0.4f, 0.00f, 1.0f}, {0.4f, 0.04f, 1.0f}, {0.4f, 0.24f, 1.0f},
+      {0.2f, 0.00f, 0.05f}, {0.2f, 0.04f, 0.05f}};
+  std::array<Eigen::Vector3f, kNumPrimary> predicted;
+  for (int l = 0; l < kNumPrimary; ++l) predicted[l] = points[l == 0 ? 0 : l + (l > 2)];
+  predicted[kLmLHand] = {0.4f, 0.10f, 1.0f};   // 6 cm from point 2
+  predicted[kLmRHand] = {0.4f, -0.10f, 1.0f};  // 10 cm from point 1
+  const std::array<int, kNumPrimary> both = {0, 2, 1, 4, 5};
+  std::array<int, kNumPrimary> v = both;
+  DropCoincidentHands(points, predicted, 0.12, &v);
+  EXPECT_EQ(v[kLmLHand], 2);
+  EXPECT_EQ(v[kLmRHand], -1);
+  EXPECT_EQ(v[kLmHead], 0);
+  EXPECT_EQ(v[kLmLFoot], 4);  // feet 4 cm apart are not the rule's business
+  EXPECT_EQ(v[kLmRFoot], 5);
+  // The right hand's prediction nearer: the left label goes.
+  v = both;
+  predicted[kLmRHand] = {0.4f, -0.02f, 1.0f};
+  DropCoincidentHands(points, predicted, 0.12, &v);
+  EXPECT_EQ(v[kLmLHand], -1);
+  EXPECT_EQ(v[kLmRHand], 1);
+  // 20 cm apart: two hands.
+  v = {0, 3, 1, 4, 5};
+  DropCoincidentHands(points, predicted, 0.12, &v);
+  EXPECT_EQ(v, (std::array<int, kNumPrimary>{0, 3, 1, 4, 5}));
+  // Off, or one hand already unassigned.
+  v = both;
+  DropCoincidentHands(points, predicted, 0.0, &v);
+  EXPECT_EQ(v, both);
+  v = {0, -1, 1, 4, 5};
+  DropCoincidentHands(points, predicted, 0.12, &v);
+  EXPECT_EQ(v, (std::array<int, kNumPrimary>{0, -1, 1, 4, 5}));
+}
+
 TEST(Landmarks, SecondaryRingsLieAtTheirJoints) {
   // Offsets from the test body's own segment lengths (s = H / 1.75): hand
   // 0.19 s, forearm 0.26 s, toe-to-ankle ~0.2 s, shank 0.43 s, head top to neck

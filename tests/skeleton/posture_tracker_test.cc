@@ -231,6 +231,17 @@ TEST(PostureTracker, EmptyBlobAndBadOptions) {
   bad = PostureTrackerOptions();
   bad.fit.max_iterations = 0;
   EXPECT_THROW(PostureTracker{bad}, OptionError);
+  for (double v : {-0.1, std::nan("")}) {
+    bad = PostureTrackerOptions();
+    bad.min_hand_separation_m = v;
+    try {
+      PostureTracker{bad};
+      ADD_FAILURE() << "min_hand_separation_m = " << v << " accepted";
+    } catch (const OptionError& e) {
+      EXPECT_NE(std::string(e.what()).find("min_hand_separation_m"), std::string::npos)
+          << e.what();
+    }
+  }
   // Every option has a dotted name, and a set value reaches the struct.
   PostureTrackerOptions o;
   OptionRegistry r;

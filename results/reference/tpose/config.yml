@@ -112,6 +112,7 @@ options:
   posture.min_primary_landmarks: 3
   posture.max_secondary_jump_m: 0.3
   posture.max_reach_factor: 1.1
+  posture.min_hand_separation_m: 0.12
   posture.max_root_jump_m: 0.4
   posture.min_geodesic_ratio: 0
   mvs.enabled: true

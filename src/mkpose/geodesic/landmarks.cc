@@ -195,6 +195,21 @@ std::array<int, kNumPrimary> LabelByTracking(
   return label;
 }
 
+void DropCoincidentHands(const std::vector<Eigen::Vector3f>& points,
+                         const std::array<Eigen::Vector3f, kNumPrimary>& predicted,
+                         double min_separation_m, std::array<int, kNumPrimary>* label) {
+  std::array<int, kNumPrimary>& v = *label;
+  if (min_separation_m <= 0 || v[kLmLHand] < 0 || v[kLmRHand] < 0) return;
+  const Eigen::Vector3f& l = points[v[kLmLHand]];
+  const Eigen::Vector3f& r = points[v[kLmRHand]];
+  if ((l - r).norm() >= min_separation_m) return;
+  // A tie keeps the left hand's, so that the outcome is deterministic.
+  if ((l - predicted[kLmLHand]).norm() <= (r - predicted[kLmRHand]).norm())
+    v[kLmRHand] = -1;
+  else
+    v[kLmLHand] = -1;
+}
+
 namespace {
 // The ring |d - offset| <= half of a distance field, restricted (optionally) to
 // the connected piece crossed by the shortest path from the field's sources to

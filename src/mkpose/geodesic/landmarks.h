@@ -119,6 +119,17 @@ std::array<int, kNumPrimary> LabelByTracking(
     const std::array<Eigen::Vector3f, kNumPrimary>& predicted,
     const std::array<double, kNumPrimary>& max_jump_m);
 
+// Tracking: the two hand labels given extrema closer than min_separation_m
+// are one hand seen twice, not two hands: when the hands touch, AGEX can put
+// two extrema on one of them and leave the other's tip without one (synthetic
+// arms_cross, where the fingertips cross). Nearness to the prediction then
+// hands the wrong tip to one label, and the model swaps the hands. Only the
+// label nearer its prediction keeps its extremum; the other gets -1 and is left
+// to the model for that frame set. min_separation_m <= 0 does nothing.
+void DropCoincidentHands(const std::vector<Eigen::Vector3f>& points,
+                         const std::array<Eigen::Vector3f, kNumPrimary>& predicted,
+                         double min_separation_m, std::array<int, kNumPrimary>* label);
+
 struct SecondaryLandmarks {
   std::array<bool, kNumSecondary> valid{};
   std::array<Eigen::Vector3f, kNumSecondary> position;  // ring centroid

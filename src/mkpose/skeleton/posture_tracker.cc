@@ -29,6 +29,7 @@ bool PostureTrackerOptions::Check(std::string* why) const {
   MKPOSE_CHECK_OPTION_GE(min_geodesic_ratio, 0.0);
   MKPOSE_CHECK_OPTION_GT(max_reach_factor, 0.0);
   MKPOSE_CHECK_OPTION_GT(max_root_jump_m, 0.0);
+  MKPOSE_CHECK_OPTION_GE(min_hand_separation_m, 0.0);
   MKPOSE_CHECK_OPTION_LE(min_geodesic_ratio, 1.0);
   return true;
 }
@@ -53,6 +54,9 @@ void PostureTrackerOptions::Register(OptionRegistry* r, const std::string& p) {
   r->Add(p + "max_reach_factor", &max_reach_factor,
          "tracking: an extremity within this factor of its limb length (+ max_jump_m) of "
          "the limb root");
+  r->Add(p + "min_hand_separation_m", &min_hand_separation_m,
+         "tracking: hand extrema closer than this are one hand; the one nearer its "
+         "prediction is assigned, m (0 = off)");
   r->Add(p + "max_root_jump_m", &max_root_jump_m,
          "tracking: a fit moving the pelvis farther than this is failed, m");
   r->Add(p + "min_geodesic_ratio", &min_geodesic_ratio,
@@ -309,6 +313,8 @@ void PostureTracker::Track(const std::vector<Eigen::Vector3f>& points, const Gra
       candidates.push_back(v);
   std::array<int, kNumPrimary> primary =
       LabelByTracking(points, candidates, predicted_primary, caps);
+  DropCoincidentHands(points, predicted_primary, options_.min_hand_separation_m,
+                      &primary);
   for (int p = 0; p < kNumPrimary; ++p)
     if (primary[p] >= 0 && agex.centre_distance_m[primary[p]] <
                                options_.min_geodesic_ratio * tpose_centre_distance_[p])

@@ -52,6 +52,14 @@ struct PostureTrackerOptions {
   // posture (neck, shoulder, hip) than this factor of the limb's length plus
   // landmarks.max_jump_m is not assigned.
   double max_reach_factor = 1.1;
+  // Tracking: hand extrema closer than this are one hand seen twice (two AGEX
+  // extrema on one hand while the hands touch): only the one nearer its
+  // prediction is assigned (geodesic/landmarks.h, DropCoincidentHands). Less
+  // than a hand's length (~0.19 m), more than the tips of two hands side by
+  // side. Beyond the paper; 0 = off. On 36 seeds of synthetic arms_cross (3 s)
+  // with the previous blob's truth labels the hands are lost (p90 > 0.3 m) on
+  // 11 instead of 18; with the posture's labels 24 instead of 23.
+  double min_hand_separation_m = 0.12;
   // Tracking: a fit that moves the pelvis farther than this between frame sets
   // is a failure (kFitFailed, previous posture kept); ~3 m/s at 8 Hz.
   double max_root_jump_m = 0.4;
