@@ -159,6 +159,27 @@ TEST_F(Cli, SweepRunsEmitsAndCollects) {
   EXPECT_EQ(Mkpose("sweep " + Q(root / "seq") + " --grid a=1:0:1 --out " + Q(root / "z"))
                 .status,
             2);
+  // Several sequences: each point on each, the mean in sweep.csv; a missing
+  // sequence is named (exit 1), one given twice is a usage error (exit 2).
+  fs::create_directories(root / "seq2");
+  std::ofstream(root / "seq2" / "offset") << 0.2;
+  o = Mkpose("sweep " + Q(root / "seq") + " " + Q(root / "seq2") + grid +
+             "--jobs 2 --quiet --out " + Q(root / "m") + " " + runner);
+  ASSERT_EQ(o.status, 0) << o.text;
+  EXPECT_NE(o.text.find("0004 a=0.05 b=0.05 = 0.200000 (mean of 2 sequences; 0.1 to 0.3)"),
+            std::string::npos)
+      << o.text;
+  const std::string runs = ReadAll(root / "m" / "sweep_runs.csv");
+  EXPECT_EQ(std::count(runs.begin(), runs.end(), '\n'), 13);  // header + 6 x 2 runs
+  o = Mkpose("sweep " + Q(root / "seq") + " " + Q(root / "nowhere") + grid + "--out " +
+             Q(root / "m2") + " " + runner);
+  EXPECT_EQ(o.status, 1);
+  EXPECT_NE(o.text.find("nowhere"), std::string::npos) << o.text;
+  EXPECT_FALSE(fs::exists(root / "m2"));
+  EXPECT_EQ(Mkpose("sweep " + Q(root / "seq") + " " + Q(root / "seq") + grid + "--out " +
+                   Q(root / "m3") + " " + runner)
+                .status,
+            2);
 }
 
 }  // namespace

@@ -2,7 +2,7 @@
 # Stands in for `mkpose run SEQUENCE --out DIR --set key=value ... --threads N`
 # in the sweep tests: writes a complete results folder (docs/RESULTS.md) whose
 # median error is 0.1 + 10 * sum((value - 0.05)^2) over the --set values, so
-# the best point of a grid is known. Keys other than a, b, c are unknown
+# the best point of a grid is known (plus the sequence's offset, below). Keys other than a, b, c are unknown
 # options; a negative value fails the options check - both like mkpose run.
 set -euo pipefail
 if [ "${1:-}" != run ]; then echo "fake_run: the first argument must be 'run'" >&2; exit 2; fi
@@ -21,7 +21,10 @@ while [ $# -gt 0 ]; do
 done
 [ -n "$out" ] || { echo "fake_run: no --out" >&2; exit 2; }
 [ -d "$sequence" ] || { echo "mkpose run: error: $sequence: no such sequence folder" >&2; exit 1; }
+# A sequence folder may hold a file "offset": its number is added to the
+# score (sequences of different difficulty, for multi-sequence sweeps).
 score=0.1
+if [ -f "$sequence/offset" ]; then score=$(cat "$sequence/offset"); score=$(awk -v o="$score" 'BEGIN { printf "%.6f", 0.1 + o }'); fi
 options=""
 for kv in ${sets[@]+"${sets[@]}"}; do
   key=${kv%%=*} value=${kv#*=}

@@ -30,7 +30,7 @@ SweepOptions FakeOptions(const fs::path& root) {
   SweepOptions o;
   o.runner = {std::string(MKPOSE_SOURCE_DIR) + "/tests/eval/fake_run.sh", "run"};
   fs::create_directories(root / "sequence");
-  o.sequence = fs::absolute(root / "sequence").string();
+  o.sequences = {fs::absolute(root / "sequence").string()};
   o.out_dir = root / "sweep";
   o.jobs = 2;
   o.progress = false;
@@ -188,6 +188,94 @@ TEST(Sweep, EmittedJobsRunByGnuParallelCollectToTheSameTable) {
   EXPECT_EQ(ReadAll(e.out_dir / "sweep.csv"), reference);
   // Re-emitting after the runs: nothing left to do.
   EXPECT_EQ(EmitSweepJobs(e, Grid(), jobs), 0);
+}
+
+// Three sequences whose fake scores are offset by 0, 0.3 and 0.03 (a seed
+// that is much harder than the others): every point runs on each, sweep.csv
+// gives the mean, sweep_runs.csv each run, and the best point is the best mean.
+TEST(Sweep, SeveralSequencesAreAveragedPerPoint) {
+  fs::path root = ScratchDir("sweep_multi");
+  SweepOptions o = FakeOptions(root);
+  const std::vector<double> offsets = {0, 0.3, 0.03};
+  o.sequences.clear();
+  for (size_t k = 0; k < offsets.size(); ++k) {
+    const fs::path seq = root / ("seq" + std::to_string(k));
+    fs::create_directories(seq);
+    std::ofstream(seq / "offset") << offsets[k];
+    o.sequences.push_back(fs::absolute(seq).string());
+  }
+  const std::vector<GridAxis> grid = {ParseGridSpec("a=0.03,0.05,0.08")};
+  SweepResult r = RunSweepGrid(o, grid);
+  EXPECT_EQ(r.ran, 3);
+  ASSERT_EQ(r.rows.size(), 3u);
+  ASSERT_EQ(r.best, 1);  // a = 0.05
+  for (const char* folder : {"0000-s00", "0000-s02", "0002-s01"})
+    EXPECT_TRUE(IsCompleteResults(o.out_dir / "points" / folder)) << folder;
+  EXPECT_FALSE(fs::exists(o.out_dir / "points/0000"));
+  // Each run got its own sequence.
+  EXPECT_NE(ReadAll(o.out_dir / "points/0001-s01/config.yml").find(o.sequences[1]),
+            std::string::npos);
+  CsvTable t = ReadCsv(o.out_dir / "sweep.csv");
+  ASSERT_EQ(t.rows.size(), 3u);
+  const size_t median = t.RequireColumn("error_vicon_m.median");
+  const double mean_offset = (0 + 0.3 + 0.03) / 3;
+  for (size_t i = 0; i < 3; ++i) {
+    const double a = std::stod(t.rows[i][1]);
+    EXPECT_NEAR(t.Number(i, median), 0.1 + mean_offset + 10 * (a - 0.05) * (a - 0.05),
+                2e-6)
+        << i;
+  }
+  CsvTable runs = ReadCsv(o.out_dir / "sweep_runs.csv");
+  ASSERT_EQ(runs.rows.size(), 9u);
+  EXPECT_EQ(runs.header[0], "point");
+  EXPECT_EQ(runs.header[1], "sequence");
+  EXPECT_EQ(runs.header[2], "a");
+  EXPECT_EQ(runs.rows[4][0], "0001");
+  EXPECT_EQ(runs.rows[4][1], o.sequences[1]);
+  EXPECT_NEAR(runs.Number(4, runs.RequireColumn("error_vicon_m.median")), 0.4, 2e-6);
+  // best.txt gives the spread of the best point over the sequences.
+  EXPECT_NE(r.best_text.find("0001 a=0.05 = 0.210000 (mean of 3 sequences; 0.1 to 0.4)"),
+            std::string::npos)
+      << r.best_text;
+  // Resumed: nothing to run; one run lost runs again and the table is the same.
+  const std::string table = ReadAll(o.out_dir / "sweep.csv");
+  fs::remove(o.out_dir / "points/0002-s01/summary.json");
+  SweepResult again = RunSweepGrid(o, grid);
+  EXPECT_EQ(again.ran, 1);
+  EXPECT_EQ(again.skipped, 2);
+  EXPECT_EQ(ReadAll(o.out_dir / "sweep.csv"), table);
+  // Collect reads the sequences from sweep.json; a missing run is named.
+  SweepResult collected = CollectSweep(o.out_dir, "error_vicon_m.median");
+  EXPECT_EQ(collected.best, 1);
+  EXPECT_EQ(ReadAll(o.out_dir / "sweep.csv"), table);
+  fs::remove_all(o.out_dir / "points/0001-s02");
+  try {
+    CollectSweep(o.out_dir, "error_vicon_m.median");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("1 of 9 runs (points x sequences) have no "
+                                         "complete results folder: 0001-s02"),
+              std::string::npos)
+        << e.what();
+  }
+  // The same sweep folder with other sequences is another sweep.
+  SweepOptions fewer = o;
+  fewer.sequences.pop_back();
+  EXPECT_THROW(RunSweepGrid(fewer, grid), InputError);
+  // A sequence given twice is an option error; job lines name every run.
+  SweepOptions twice = o;
+  twice.sequences.push_back(o.sequences[0]);
+  twice.out_dir = root / "twice";
+  EXPECT_THROW(RunSweepGrid(twice, grid), OptionError);
+  SweepOptions e = o;
+  e.out_dir = root / "emitted";
+  const fs::path jobs = root / "jobs.txt";
+  EXPECT_EQ(EmitSweepJobs(e, grid, jobs), 9);
+  const std::string lines = ReadAll(jobs);
+  EXPECT_NE(lines.find(o.sequences[2] + " --out " +
+                       fs::absolute(e.out_dir / "points/0002-s02").string()),
+            std::string::npos)
+      << lines;
 }
 
 TEST(Sweep, ShellQuote) {

@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +17,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 #include "mkpose/eval/compare.h"
 #include "mkpose/eval/results_io.h"
@@ -69,7 +71,11 @@ std::string SettingsText(const SweepPoint& p) {
 Json SweepJson(const SweepOptions& o, const std::vector<GridAxis>& axes,
                const std::vector<SweepPoint>& points) {
   Json j = Json::Object();
-  j.Set("sequence", o.sequence);
+  j.Set("sequence", o.sequences.empty() ? std::string() : o.sequences[0]);
+  if (o.sequences.size() > 1) {
+    Json& seqs = j.Set("sequences", Json::Array());
+    for (const std::string& q : o.sequences) seqs.Push(q);
+  }
   Json& extra = j.Set("extra_args", Json::Array());
   for (const std::string& a : o.extra_args) extra.Push(a);
   j.Set("threads_per_point", o.threads_per_point);
@@ -101,7 +107,8 @@ void PrepareSweepDir(const SweepOptions& o, const std::vector<GridAxis>& axes,
   fs::path file = o.out_dir / "sweep.json";
   if (fs::exists(file)) {
     Json old = ReadJsonFile(file);
-    for (const char* key : {"sequence", "extra_args", "axes", "threads_per_point"}) {
+    for (const char* key :
+         {"sequence", "sequences", "extra_args", "axes", "threads_per_point"}) {
       if (old[key] != j[key]) {
         throw InputError(o.out_dir, std::string("holds a different sweep (its sweep.json "
                                                 "differs in \"") +
@@ -117,6 +124,7 @@ void PrepareSweepDir(const SweepOptions& o, const std::vector<GridAxis>& axes,
 struct Loaded {
   std::vector<GridAxis> axes;
   std::vector<SweepPoint> points;
+  std::vector<std::string> sequences;
 };
 
 Loaded LoadSweepJson(const fs::path& dir) {
@@ -143,6 +151,18 @@ Loaded LoadSweepJson(const fs::path& dir) {
   l.points = ExpandGrid(l.axes);
   if (l.points.size() != j["points"].size())
     throw InputError(file, "\"points\" does not match the grid of \"axes\"");
+  if (j["sequences"].is_array()) {
+    for (const Json& q : j["sequences"].elements()) {
+      if (!q.is_string()) throw InputError(file, "a sequence that is not a string");
+      l.sequences.push_back(q.AsString());
+    }
+    if (l.sequences.size() < 2)
+      throw InputError(file, "\"sequences\" has fewer than two entries");
+  } else if (j["sequence"].is_string()) {
+    l.sequences.push_back(j["sequence"].AsString());
+  } else {
+    throw InputError(file, "no \"sequence\"");
+  }
   return l;
 }
 
@@ -178,8 +198,15 @@ BestSpec ParseBest(const std::string& spec) {
   return b;
 }
 
+std::string FigureCell(const std::string& figure, double v) {
+  // A count stays an integer; its mean over sequences may not be one.
+  return figure == "frame_sets_with_posture" && v == std::floor(v) ? FormatJsonNumber(v)
+                                                                   : FormatFixed6(v);
+}
+
 void WriteOutputs(const fs::path& dir, const std::vector<GridAxis>& axes,
-                  SweepResult* result, const std::string& best_spec) {
+                  const std::vector<std::string>& sequences, SweepResult* result,
+                  const std::string& best_spec) {
   std::vector<std::string> header = {"point"};
   for (const GridAxis& a : axes) header.push_back(a.key);
   for (const std::string& f : SweepFigures()) header.push_back(f);
@@ -187,26 +214,42 @@ void WriteOutputs(const fs::path& dir, const std::vector<GridAxis>& axes,
   for (const SweepRow& r : result->rows) {
     std::vector<std::string> row = {r.point.id};
     for (const auto& kv : r.point.settings) row.push_back(kv.second);
-    for (const std::string& f : SweepFigures()) {
-      const Json* j = FindDotted(r.summary, f);
-      double v = j != nullptr && j->is_number() ? j->AsNumber() : NAN;
-      row.push_back(f == "frame_sets_with_posture" && !std::isnan(v) ? FormatJsonNumber(v)
-                                                                     : FormatFixed6(v));
-    }
+    for (const std::string& f : SweepFigures())
+      row.push_back(FigureCell(f, MeanFigure(r, f)));
     rows.push_back(row);
   }
   WriteCsv(dir / "sweep.csv", header, rows);
+  if (sequences.size() > 1) {
+    std::vector<std::string> runs_header = {"point", "sequence"};
+    for (size_t k = 1; k < header.size(); ++k) runs_header.push_back(header[k]);
+    std::vector<std::vector<std::string>> runs;
+    for (const SweepRow& r : result->rows)
+      for (size_t q = 0; q < r.summaries.size(); ++q) {
+        std::vector<std::string> row = {r.point.id, sequences[q]};
+        for (const auto& kv : r.point.settings) row.push_back(kv.second);
+        SweepRow one;
+        one.summaries = {r.summaries[q]};
+        for (const std::string& f : SweepFigures())
+          row.push_back(FigureCell(f, MeanFigure(one, f)));
+        runs.push_back(row);
+      }
+    WriteCsv(dir / "sweep_runs.csv", runs_header, runs);
+  } else {
+    fs::remove(dir / "sweep_runs.csv");
+  }
 
   BestSpec best = ParseBest(best_spec);
-  double best_value = NAN;
+  double best_value = NAN, best_min = NAN, best_max = NAN;
   for (size_t i = 0; i < result->rows.size(); ++i) {
-    const Json* j = FindDotted(result->rows[i].summary, best.figure);
-    if (j == nullptr || !j->is_number()) continue;
-    double v = j->AsNumber();
+    double lo = NAN, hi = NAN;
+    const double v = MeanFigure(result->rows[i], best.figure, &lo, &hi);
+    if (std::isnan(v)) continue;
     // Ties keep the earlier point in grid order.
     if (std::isnan(best_value) ||
         (best.direction == Direction::kLower ? v < best_value : v > best_value)) {
       best_value = v;
+      best_min = lo;
+      best_max = hi;
       result->best = static_cast<int>(i);
     }
   }
@@ -218,7 +261,10 @@ void WriteOutputs(const fs::path& dir, const std::vector<GridAxis>& axes,
     s << "best point by " << best.figure << " ("
       << (best.direction == Direction::kLower ? "lower" : "higher")
       << " is better): " << p.id << " " << SettingsText(p) << " = "
-      << FormatJsonNumber(best_value);
+      << (sequences.size() > 1 ? FormatFixed6(best_value) : FormatJsonNumber(best_value));
+    if (sequences.size() > 1)
+      s << " (mean of " << sequences.size() << " sequences; "
+        << FormatJsonNumber(best_min) << " to " << FormatJsonNumber(best_max) << ")";
   }
   result->best_text = s.str();
   std::ofstream out(dir / "best.txt", std::ios::trunc);
@@ -232,13 +278,25 @@ void WriteOutputs(const fs::path& dir, const std::vector<GridAxis>& axes,
   }
 }
 
-SweepRow LoadRow(const fs::path& dir, const SweepPoint& p) {
-  fs::path folder = dir / "points" / p.id;
-  CheckResultsComplete(folder, ResultsNeed::kTables);
+// The point's results folders, one per sequence (runs of that point, in order).
+SweepRow LoadRow(const fs::path& dir, const SweepPoint& p,
+                 const std::vector<SweepRun>& runs) {
   SweepRow row;
   row.point = p;
-  row.summary = ReadJsonFile(folder / "summary.json");
+  for (const SweepRun& r : runs) {
+    if (r.point != static_cast<size_t>(p.index)) continue;
+    fs::path folder = dir / "points" / r.folder;
+    CheckResultsComplete(folder, ResultsNeed::kTables);
+    row.summaries.push_back(ReadJsonFile(folder / "summary.json"));
+  }
   return row;
+}
+
+std::string RunText(const SweepOptions& o, const SweepPoint& p, const SweepRun& r) {
+  std::string t = "sweep point " + p.id + " (" + SettingsText(p) + ")";
+  if (o.sequences.size() > 1)
+    t += " on sequence " + std::to_string(r.sequence) + " " + o.sequences[r.sequence];
+  return t;
 }
 
 struct Child {
@@ -346,27 +404,78 @@ std::vector<SweepPoint> ExpandGrid(const std::vector<GridAxis>& axes) {
 
 const std::vector<std::string>& SweepFigures() {
   static const std::vector<std::string> figures = {
-      "error_vicon_m.median",  "error_vicon_m.mean",        "error_vicon_m.p90",
-      "error_truth_m.median",  "frame_sets_with_posture",   "fps",
-      "graph.fewer_edges_pct", "graph.invalid_refined_pct", "labels.unambiguous_pct"};
+      "error_vicon_m.median",   "error_vicon_m.mean",        "error_vicon_m.p90",
+      "error_truth_m.median",   "frame_sets_with_posture",   "fps",
+      "graph.fewer_edges_pct",  "graph.invalid_refined_pct", "labels.unambiguous_pct",
+      "graph.invalid_kept_pct", "graph.valid_kept_pct"};
   return figures;
 }
 
 bool SweepOptions::Check(std::string* why) const {
   MKPOSE_CHECK_OPTION(!runner.empty(), runner.size(),
                       "> 0 (the command that runs a point)");
-  MKPOSE_CHECK_OPTION(!sequence.empty(), sequence, "a sequence folder");
+  MKPOSE_CHECK_OPTION(!sequences.empty(), sequences.size(), "> 0 (sequence folders)");
+  for (size_t i = 0; i < sequences.size(); ++i) {
+    MKPOSE_CHECK_OPTION(!sequences[i].empty(), sequences[i], "a sequence folder");
+    for (size_t k = 0; k < i; ++k)
+      MKPOSE_CHECK_OPTION(sequences[i] != sequences[k], sequences[i],
+                          "given once (it is given twice)");
+  }
   MKPOSE_CHECK_OPTION(!out_dir.empty(), out_dir, "a folder (--out)");
   MKPOSE_CHECK_OPTION_GE(jobs, 1);
   MKPOSE_CHECK_OPTION_GE(threads_per_point, 1);
   return true;
 }
 
-std::vector<std::string> PointCommand(const SweepOptions& o, const SweepPoint& p) {
+std::vector<SweepRun> SweepRuns(const std::vector<SweepPoint>& points, size_t sequences) {
+  std::vector<SweepRun> runs;
+  const int width =
+      std::max<int>(2, static_cast<int>(std::to_string(sequences - 1).size()));
+  for (size_t i = 0; i < points.size(); ++i)
+    for (size_t q = 0; q < sequences; ++q) {
+      SweepRun r;
+      r.point = i;
+      r.sequence = q;
+      r.folder = points[i].id;
+      if (sequences > 1) {
+        const std::string k = std::to_string(q);
+        r.folder += "-s" + std::string(static_cast<size_t>(width) - k.size(), '0') + k;
+      }
+      runs.push_back(r);
+    }
+  return runs;
+}
+
+double MeanFigure(const SweepRow& row, const std::string& figure, double* min,
+                  double* max) {
+  double sum = 0, lo = NAN, hi = NAN;
+  int n = 0;
+  for (const Json& summary : row.summaries) {
+    const Json* j = FindDotted(summary, figure);
+    if (j == nullptr || !j->is_number()) continue;
+    const double v = j->AsNumber();
+    sum += v;
+    lo = n == 0 ? v : std::min(lo, v);
+    hi = n == 0 ? v : std::max(hi, v);
+    ++n;
+  }
+  if (min != nullptr) *min = lo;
+  if (max != nullptr) *max = hi;
+  return n == 0 ? NAN : sum / n;
+}
+
+std::vector<std::string> PointCommand(const SweepOptions& o, const SweepPoint& p,
+                                      size_t sequence) {
+  if (sequence >= o.sequences.size())
+    throw std::out_of_range("PointCommand: sequence " + std::to_string(sequence) +
+                            " of " + std::to_string(o.sequences.size()));
+  const std::vector<SweepRun> one = SweepRuns({p}, o.sequences.size());
   std::vector<std::string> argv = o.runner;
-  argv.push_back(o.sequence);
+  argv.push_back(o.sequences[sequence]);
   argv.push_back("--out");
-  argv.push_back(fs::absolute(o.out_dir / "points" / p.id).lexically_normal().string());
+  argv.push_back(fs::absolute(o.out_dir / "points" / one[sequence].folder)
+                     .lexically_normal()
+                     .string());
   for (const auto& kv : p.settings) {
     argv.push_back("--set");
     argv.push_back(kv.first + "=" + kv.second);
@@ -399,22 +508,28 @@ SweepResult RunSweepGrid(const SweepOptions& o, const std::vector<GridAxis>& axe
   std::vector<SweepPoint> points = ExpandGrid(axes);
   if (points.empty()) throw UsageError("no --grid given");
   PrepareSweepDir(o, axes, points);
+  const std::vector<SweepRun> runs = SweepRuns(points, o.sequences.size());
 
   SweepResult result;
   std::vector<size_t> todo;
-  for (size_t i = 0; i < points.size(); ++i) {
-    if (IsCompleteResults(o.out_dir / "points" / points[i].id)) {
-      ++result.skipped;
-    } else {
+  int runs_done = 0;
+  for (size_t i = 0; i < runs.size(); ++i) {
+    if (IsCompleteResults(o.out_dir / "points" / runs[i].folder))
+      ++runs_done;
+    else
       todo.push_back(i);
-    }
   }
-  if (result.skipped > 0)
-    LogInfo("sweep: " + std::to_string(result.skipped) + " of " +
-            std::to_string(points.size()) + " points already done, skipped");
+  // A point counts as skipped (ran) when all its runs were done (have run).
+  std::vector<int> left(points.size(), 0);
+  for (size_t i : todo) ++left[runs[i].point];
+  for (int n : left)
+    if (n == 0) ++result.skipped;
+  if (runs_done > 0)
+    LogInfo("sweep: " + std::to_string(runs_done) + " of " + std::to_string(runs.size()) +
+            " runs already done, skipped");
 
-  Progress progress("sweep", static_cast<int64_t>(points.size()));
-  int64_t done = result.skipped;
+  Progress progress("sweep", static_cast<int64_t>(runs.size()));
+  int64_t done = runs_done;
   if (o.progress) progress.Update(done);
   std::vector<Child> running;
   size_t next = 0;
@@ -422,15 +537,16 @@ SweepResult RunSweepGrid(const SweepOptions& o, const std::vector<GridAxis>& axe
   while ((next < todo.size() && failure.empty()) || !running.empty()) {
     while (failure.empty() && next < todo.size() &&
            static_cast<int>(running.size()) < o.jobs) {
-      const SweepPoint& p = points[todo[next]];
-      fs::path folder = o.out_dir / "points" / p.id;
+      const SweepRun& r = runs[todo[next]];
+      fs::path folder = o.out_dir / "points" / r.folder;
       // Leftovers of a killed run of this point (our own folder) are stale.
       fs::path partial = folder;
       partial += ".partial";
       fs::remove_all(partial);
       fs::remove_all(folder);
-      fs::path log = o.out_dir / "points" / (p.id + ".log");
-      running.push_back({Spawn(PointCommand(o, p), log), todo[next]});
+      fs::path log = o.out_dir / "points" / (r.folder + ".log");
+      running.push_back(
+          {Spawn(PointCommand(o, points[r.point], r.sequence), log), todo[next]});
       ++next;
     }
     int status = 0;
@@ -442,33 +558,33 @@ SweepResult RunSweepGrid(const SweepOptions& o, const std::vector<GridAxis>& axe
     size_t k = 0;
     while (k < running.size() && running[k].pid != pid) ++k;
     if (k == running.size()) continue;  // not one of ours
-    const SweepPoint& p = points[running[k].point];
+    const SweepRun& r = runs[running[k].point];
+    const SweepPoint& p = points[r.point];
     running.erase(running.begin() + static_cast<long>(k));
-    fs::path log = o.out_dir / "points" / (p.id + ".log");
+    fs::path log = o.out_dir / "points" / (r.folder + ".log");
     if (!failure.empty()) continue;  // already failing: just reap
     if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
-      failure = "sweep point " + p.id + " (" + SettingsText(p) + ") failed with " +
-                ExitText(status) + "; its log " + log.string() +
-                " ends:" + ReadTail(log, 15);
+      failure = RunText(o, p, r) + " failed with " + ExitText(status) + "; its log " +
+                log.string() + " ends:" + ReadTail(log, 15);
       for (const Child& c : running) kill(c.pid, SIGTERM);  // our own children only
       continue;
     }
-    if (!IsCompleteResults(o.out_dir / "points" / p.id)) {
-      failure = "sweep point " + p.id + " (" + SettingsText(p) +
-                "): the runner exited 0 but left no complete results folder; its log " +
+    if (!IsCompleteResults(o.out_dir / "points" / r.folder)) {
+      failure = RunText(o, p, r) +
+                ": the runner exited 0 but left no complete results folder; its log " +
                 log.string() + " ends:" + ReadTail(log, 15);
       for (const Child& c : running) kill(c.pid, SIGTERM);
       continue;
     }
-    ++result.ran;
+    if (--left[r.point] == 0) ++result.ran;
     ++done;
     if (o.progress) progress.Update(done);
   }
   if (o.progress) progress.Finish();
   if (!failure.empty()) throw OptionError(failure);
 
-  for (const SweepPoint& p : points) result.rows.push_back(LoadRow(o.out_dir, p));
-  WriteOutputs(o.out_dir, axes, &result, o.best_figure);
+  for (const SweepPoint& p : points) result.rows.push_back(LoadRow(o.out_dir, p, runs));
+  WriteOutputs(o.out_dir, axes, o.sequences, &result, o.best_figure);
   return result;
 }
 
@@ -482,10 +598,10 @@ int EmitSweepJobs(const SweepOptions& o, const std::vector<GridAxis>& axes,
   std::ofstream out(job_file, std::ios::trunc);
   if (!out) throw InputError(job_file, "cannot be written");
   int lines = 0;
-  for (const SweepPoint& p : points) {
-    if (IsCompleteResults(o.out_dir / "points" / p.id)) continue;
+  for (const SweepRun& r : SweepRuns(points, o.sequences.size())) {
+    if (IsCompleteResults(o.out_dir / "points" / r.folder)) continue;
     std::string line;
-    for (const std::string& a : PointCommand(o, p))
+    for (const std::string& a : PointCommand(o, points[r.point], r.sequence))
       line += (line.empty() ? "" : " ") + ShellQuote(a);
     out << line << '\n';
     ++lines;
@@ -498,22 +614,25 @@ int EmitSweepJobs(const SweepOptions& o, const std::vector<GridAxis>& axes,
 SweepResult CollectSweep(const fs::path& dir, const std::string& best_figure) {
   ParseBest(best_figure);
   Loaded l = LoadSweepJson(dir);
+  const std::vector<SweepRun> runs = SweepRuns(l.points, l.sequences.size());
   std::vector<std::string> missing;
-  for (const SweepPoint& p : l.points)
-    if (!IsCompleteResults(dir / "points" / p.id)) missing.push_back(p.id);
+  for (const SweepRun& r : runs)
+    if (!IsCompleteResults(dir / "points" / r.folder)) missing.push_back(r.folder);
   if (!missing.empty()) {
     std::string list;
     for (size_t i = 0; i < missing.size() && i < 20; ++i) list += " " + missing[i];
     if (missing.size() > 20) list += " ...";
-    throw InputError(dir / "points", std::to_string(missing.size()) + " of " +
-                                         std::to_string(l.points.size()) +
-                                         " points have no complete results folder:" +
-                                         list + " (run their job lines again)");
+    const bool several = l.sequences.size() > 1;
+    throw InputError(
+        dir / "points",
+        std::to_string(missing.size()) + " of " + std::to_string(runs.size()) +
+            (several ? " runs (points x sequences)" : " points") +
+            " have no complete results folder:" + list + " (run their job lines again)");
   }
   SweepResult result;
-  for (const SweepPoint& p : l.points) result.rows.push_back(LoadRow(dir, p));
+  for (const SweepPoint& p : l.points) result.rows.push_back(LoadRow(dir, p, runs));
   result.skipped = static_cast<int>(l.points.size());
-  WriteOutputs(dir, l.axes, &result, best_figure);
+  WriteOutputs(dir, l.axes, l.sequences, &result, best_figure);
   return result;
 }
 

@@ -3,11 +3,19 @@
 // into one sweep.csv; or emitted as job lines for another engine (GNU
 // parallel, a Slurm array) and collected afterwards.
 //
+// Several sequences (seeds of a scenario, takes of a dataset): each point runs
+// on each, and the table gives each figure's mean over them. Figures of the
+// contact scenarios move by +-10 points from seed to seed, so a single
+// sequence can pick a setting by chance.
+//
 // Layout of a sweep folder DIR:
-//   DIR/sweep.json          the grid, sequence and runner (resume and --collect read it)
-//   DIR/points/<id>/        one results folder per point (docs/RESULTS.md)
-//   DIR/points/<id>.log     the child's stdout and stderr (--jobs runs)
-//   DIR/sweep.csv           one row per point, in grid order
+//   DIR/sweep.json          the grid, sequences and runner (resume and --collect read it)
+//   DIR/points/<id>/        one results folder per point (docs/RESULTS.md); with
+//   DIR/points/<id>-s<k>/   several sequences, one per point and sequence k (from 0)
+//   DIR/points/<run>.log    the child's stdout and stderr (--jobs runs)
+//   DIR/sweep.csv           one row per point, in grid order (figures: the mean
+//                           over the sequences that have them)
+//   DIR/sweep_runs.csv      several sequences only: one row per point and sequence
 //   DIR/best.txt            the best point by the chosen figure
 #pragma once
 
@@ -46,8 +54,9 @@ struct SweepOptions {
   // The command that runs one point, before its arguments; the mkpose command
   // uses {"<its own absolute path>", "run"}; tests inject a fake runner.
   std::vector<std::string> runner = {};
-  // The sequence folder (made absolute).
-  std::string sequence = "";
+  // The sequence folders (made absolute): one or more, each run with every
+  // point.
+  std::vector<std::string> sequences = {};
   // The sweep folder.
   std::filesystem::path out_dir = "";
   // Child processes at a time (2 = both cores of the reference machine).
@@ -67,8 +76,21 @@ struct SweepOptions {
 
 struct SweepRow {
   SweepPoint point;
-  Json summary;  // the point's summary.json
+  std::vector<Json> summaries;  // the point's summary.json on each sequence
 };
+
+// One point on one sequence: its results folder is DIR/points/<folder>.
+struct SweepRun {
+  size_t point = 0, sequence = 0;
+  std::string folder;  // <id> with one sequence, <id>-s<k> with several
+};
+// Point-major: every sequence of point 0, then of point 1, ...
+std::vector<SweepRun> SweepRuns(const std::vector<SweepPoint>& points, size_t sequences);
+
+// The mean over the row's sequences of a summary.json figure (dotted name),
+// over those where it is a number; NaN when none. min/max when not null.
+double MeanFigure(const SweepRow& row, const std::string& figure, double* min = nullptr,
+                  double* max = nullptr);
 
 struct SweepResult {
   std::vector<SweepRow> rows;  // grid order
@@ -77,9 +99,10 @@ struct SweepResult {
   std::string best_text;  // one line naming the best point
 };
 
-// The argv of one point's run.
+// The argv of one point's run on sequence `sequence` (an index into
+// options.sequences).
 std::vector<std::string> PointCommand(const SweepOptions& options,
-                                      const SweepPoint& point);
+                                      const SweepPoint& point, size_t sequence = 0);
 
 // Runs every unfinished point (finished: a complete results folder exists),
 // `jobs` at a time; writes sweep.json, sweep.csv and best.txt. A child that

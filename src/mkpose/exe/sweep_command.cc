@@ -1,4 +1,5 @@
-// mkpose sweep SEQUENCE --grid key=v1,v2 ... --out DIR [--jobs N] | --collect DIR
+// mkpose sweep SEQUENCE [SEQUENCE ...] --grid key=v1,v2 ... --out DIR [--jobs N] |
+//              --collect DIR
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -16,9 +17,10 @@ namespace mkpose {
 
 namespace {
 const char kUsage[] =
-    "usage: mkpose sweep SEQUENCE --grid key=v1,v2,... [--grid key=a:b:step ...] --out "
-    "DIR\n"
-    "                    [--jobs N] [--best FIGURE[:min|:max]] [--set key=value ...]\n"
+    "usage: mkpose sweep SEQUENCE [SEQUENCE ...] --grid key=v1,v2,... [--grid "
+    "key=a:b:step ...]\n"
+    "                    --out DIR"
+    " [--jobs N] [--best FIGURE[:min|:max]] [--set key=value ...]\n"
     "                    [--until STAGE] [--emit-jobs FILE] [--quiet]\n"
     "       mkpose sweep --collect DIR [--best FIGURE[:min|:max]]\n"
     "\n"
@@ -28,6 +30,11 @@ const char kUsage[] =
     "time. Resumable: points with a complete results folder are skipped. Writes\n"
     "DIR/sweep.csv (one row per point, grid order: the varied options and the headline\n"
     "figures) and DIR/best.txt (the best point by --best).\n"
+    "\n"
+    "With several SEQUENCEs (seeds of a scenario, takes of a dataset) each point runs\n"
+    "on each, into DIR/points/<id>-s<k>; sweep.csv gives each figure's mean over the\n"
+    "sequences, DIR/sweep_runs.csv one row per point and sequence, and --best picks\n"
+    "by the mean.\n"
     "\n"
     "  --grid key=v1,v2,...  the values of one option (a dotted name, see\n"
     "  --grid key=a:b:step   mkpose run --list-options); a:b:step includes b\n"
@@ -123,10 +130,14 @@ int RunSweep(int argc, char** argv) {
     options.runner = {self.string(), "run"};
   }
   const std::vector<std::string> positional = args.Positional();
-  if (positional.size() != 1) throw UsageError("expected exactly one SEQUENCE folder");
-  if (!fs::is_directory(positional[0]))
-    throw InputError(positional[0], "no such sequence folder");
-  options.sequence = fs::absolute(positional[0]).lexically_normal().string();
+  if (positional.empty()) throw UsageError("expected at least one SEQUENCE folder");
+  for (const std::string& p : positional) {
+    if (!fs::is_directory(p)) throw InputError(p, "no such sequence folder");
+    const std::string absolute = fs::absolute(p).lexically_normal().string();
+    for (const std::string& q : options.sequences)
+      if (q == absolute) throw UsageError("the SEQUENCE " + p + " is given twice");
+    options.sequences.push_back(absolute);
+  }
 
   if (emitting) {
     const int lines = EmitSweepJobs(options, axes, emit);
