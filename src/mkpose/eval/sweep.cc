@@ -278,13 +278,15 @@ void WriteOutputs(const fs::path& dir, const std::vector<GridAxis>& axes,
   }
 }
 
-// The point's results folders, one per sequence (runs of that point, in order).
+// The point's results folders, one per sequence: `runs` is point-major
+// (SweepRuns), so point i's are runs [i * n, (i + 1) * n).
 SweepRow LoadRow(const fs::path& dir, const SweepPoint& p,
-                 const std::vector<SweepRun>& runs) {
+                 const std::vector<SweepRun>& runs, size_t sequences) {
   SweepRow row;
   row.point = p;
-  for (const SweepRun& r : runs) {
-    if (r.point != static_cast<size_t>(p.index)) continue;
+  const size_t first = static_cast<size_t>(p.index) * sequences;
+  for (size_t k = first; k < first + sequences; ++k) {
+    const SweepRun& r = runs.at(k);
     fs::path folder = dir / "points" / r.folder;
     CheckResultsComplete(folder, ResultsNeed::kTables);
     row.summaries.push_back(ReadJsonFile(folder / "summary.json"));
@@ -301,7 +303,7 @@ std::string RunText(const SweepOptions& o, const SweepPoint& p, const SweepRun& 
 
 struct Child {
   pid_t pid;
-  size_t point;
+  size_t run;  // index into the sweep's runs
 };
 
 pid_t Spawn(const std::vector<std::string>& argv, const fs::path& log) {
@@ -558,7 +560,7 @@ SweepResult RunSweepGrid(const SweepOptions& o, const std::vector<GridAxis>& axe
     size_t k = 0;
     while (k < running.size() && running[k].pid != pid) ++k;
     if (k == running.size()) continue;  // not one of ours
-    const SweepRun& r = runs[running[k].point];
+    const SweepRun& r = runs[running[k].run];
     const SweepPoint& p = points[r.point];
     running.erase(running.begin() + static_cast<long>(k));
     fs::path log = o.out_dir / "points" / (r.folder + ".log");
@@ -583,7 +585,8 @@ SweepResult RunSweepGrid(const SweepOptions& o, const std::vector<GridAxis>& axe
   if (o.progress) progress.Finish();
   if (!failure.empty()) throw OptionError(failure);
 
-  for (const SweepPoint& p : points) result.rows.push_back(LoadRow(o.out_dir, p, runs));
+  for (const SweepPoint& p : points)
+    result.rows.push_back(LoadRow(o.out_dir, p, runs, o.sequences.size()));
   WriteOutputs(o.out_dir, axes, o.sequences, &result, o.best_figure);
   return result;
 }
@@ -630,7 +633,8 @@ SweepResult CollectSweep(const fs::path& dir, const std::string& best_figure) {
             " have no complete results folder:" + list + " (run their job lines again)");
   }
   SweepResult result;
-  for (const SweepPoint& p : l.points) result.rows.push_back(LoadRow(dir, p, runs));
+  for (const SweepPoint& p : l.points)
+    result.rows.push_back(LoadRow(dir, p, runs, l.sequences.size()));
   result.skipped = static_cast<int>(l.points.size());
   WriteOutputs(dir, l.axes, l.sequences, &result, best_figure);
   return result;
