@@ -51,7 +51,7 @@ SelfContactRuns RunBoth(const std::string& scenario) {
 // What holds today, as a regression guard: the refined graph keeps the valid
 // edges the issue asks for, keeps less than 35% of the naive graph's invalid
 // edges on hand_on_hip and less than 60% on arms_cross (seed 1, this test's:
-// 19% and 35% with the default contact band, 49% and 71% without; over 12
+// 19% and 22% with the default contact band, 49% and 67% without; over 12
 // seeds of 3 s at most 27% and 58%), and the extremities are no worse than
 // with the naive graph (5 mm: run-to-run differences of the fit are ~1 mm).
 TEST_P(SelfContact, RefinedGraphKeepsValidEdgesAndCutsSomeInvalidOnes) {
@@ -90,10 +90,10 @@ TEST(Mvs, RestingHandIsKeptAtContactOnset) {
 // with --gtest_also_run_disabled_tests). Measured on main with the default
 // contact band (mvs.refine.contact_fraction 0.1, contact_edges between), 3 s,
 // seeds 1-12 (this test runs seed 1): hand_on_hip keeps 14-27% of the naive
-// invalid edges (mean 19.9%, seed 1 19%), valid >= 98.3%, extremity median
-// below the naive graph's on all twelve; arms_cross keeps 23-58% (mean 41%,
-// seed 1 35%), valid >= 96.0%, extremity median below naive on 7 of 12
-// (within 1 mm on the others). sec. 2.2's rules alone: 35-51% and 54-72%.
+// invalid edges (mean 19.8%, seed 1 19%), valid >= 98.3%, extremity median
+// below the naive graph's on all twelve; arms_cross keeps 22-58% (mean 45%,
+// seed 1 22%), valid >= 97.4%, extremity median below naive on 10 of 12
+// (within 0.5 mm on the others). sec. 2.2's rules alone: 35-51% and 59-75%.
 // What limits arms_cross is the labels, not the refinement: with the previous
 // blob's truth labels (mvs.label.previous_source=truth) the same vote and
 // refinement keep 7-13% on both scenarios; with the posture's labels the
@@ -101,9 +101,10 @@ TEST(Mvs, RestingHandIsKeptAtContactOnset) {
 // 52 of seed 1: each camera's votes for hand points about half wrong, with
 // DIS at any preset or Farneback: two ~15 px hands moving ~10 px per frame
 // set in opposite directions), the tracker gives the hand extrema to the
-// hands by nearness to the previous posture and swaps them (with truth
-// previous labels on 11 of 36 seeds, 18 before posture.min_hand_separation_m;
-// with the posture's labels on 24 of 36, 23 before), the carried votes spread
+// hands by nearness to the previous posture and swaps them (seeds 1-24: with
+// truth previous labels on 5, 12 without posture.min_hand_separation_m; with
+// the posture's labels on 10, 15 before posture.max_arm_secondary_jump_m),
+// the carried votes spread
 // the swap (fill_and_keep gives the points outside every capsule their
 // carried label: ~100-200 non-adjacent wrong labels per frame set after the
 // crossing on seed 1, against ~50 from the capsules alone), and the hands are
@@ -141,8 +142,8 @@ TEST_P(SelfContact, GivenTruePreviousLabelsTheVoteCutsMostInvalidEdges) {
   // With that graph the tracker keeps both hands through the contact. On
   // arms_cross AGEX puts two extrema on one hand where the fingertips cross;
   // without posture.min_hand_separation_m the other hand's label takes one and
-  // the hands swap for the rest of the run (this seed: hand p90 0.46 and 0.49 m;
-  // 0.08 and 0.03 m with it; over 36 seeds lost on 18, with it on 11).
+  // the hands swap for the rest of the run (this seed: hand p90 0.46 and 0.47 m;
+  // 0.08 and 0.03 m with it; over seeds 1-24 lost on 12, with it on 5).
   EXPECT_LT(TruthP90(run, "LHand"), 0.15);
   EXPECT_LT(TruthP90(run, "RHand"), 0.15);
   // sec. 2.2's rules alone, for the transport: most invalid edges go.

@@ -205,6 +205,31 @@ TEST(PostureTracker, IgnoresAStrayExtremum) {
   }
 }
 
+// The wrist ring that moved 0.15-0.3 m from the previous posture's wrist in
+// one frame set is dropped by the arm rings' gate and kept by the others';
+// the rings that did not move are kept.
+TEST(PostureTracker, ArmRingsHaveTheirOwnJumpGate) {
+  auto run = [](double arm_gate) {
+    PostureTrackerOptions o;
+    o.landmarks.max_jump_m = 0.5;  // the raised hand is still assigned
+    o.max_arm_secondary_jump_m = arm_gate;
+    PostureTracker t(o);
+    EXPECT_EQ(UpdateWith(&t, MakeTestBody(test::TPose(1.75, 0.4))).status,
+              PostureStatus::kInitialised);
+    // The right forearm up by 45 degrees at once: the wrist moves ~0.2 m.
+    return UpdateWith(&t, MakeTestBody(test::Wave(0.5, 1.75, 0.4)));
+  };
+  const PostureEstimate tight = run(0.15), loose = run(0.3);
+  ASSERT_GE(loose.primary_vertex[kLmRHand], 0);
+  ASSERT_GE(tight.primary_vertex[kLmRHand], 0);
+  EXPECT_GE(loose.secondary_vertex[kLmRWrist], 0);
+  EXPECT_EQ(tight.secondary_vertex[kLmRWrist], -1);
+  for (int s : {kLmNeck, kLmLWrist, kLmLElbow, kLmRElbow, kLmLKnee, kLmRKnee}) {
+    EXPECT_GE(tight.secondary_vertex[s], 0) << SecondaryName(s);
+    EXPECT_GE(loose.secondary_vertex[s], 0) << SecondaryName(s);
+  }
+}
+
 TEST(PostureTracker, DeterministicAndResettable) {
   const BodyCloud b0 = MakeTestBody(test::TPose(1.8, -0.3));
   const BodyCloud b1 = MakeTestBody(test::Wave(0.3, 1.8, -0.3));
@@ -231,6 +256,17 @@ TEST(PostureTracker, EmptyBlobAndBadOptions) {
   bad = PostureTrackerOptions();
   bad.fit.max_iterations = 0;
   EXPECT_THROW(PostureTracker{bad}, OptionError);
+  for (double v : {0.0, std::nan("")}) {
+    bad = PostureTrackerOptions();
+    bad.max_arm_secondary_jump_m = v;
+    try {
+      PostureTracker{bad};
+      ADD_FAILURE() << "max_arm_secondary_jump_m = " << v << " accepted";
+    } catch (const OptionError& e) {
+      EXPECT_NE(std::string(e.what()).find("max_arm_secondary_jump_m"), std::string::npos)
+          << e.what();
+    }
+  }
   for (double v : {-0.1, std::nan("")}) {
     bad = PostureTrackerOptions();
     bad.min_hand_separation_m = v;

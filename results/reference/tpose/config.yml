@@ -111,6 +111,7 @@ options:
   posture.max_measure_factor: 1.6
   posture.min_primary_landmarks: 3
   posture.max_secondary_jump_m: 0.3
+  posture.max_arm_secondary_jump_m: 0.15
   posture.max_reach_factor: 1.1
   posture.min_hand_separation_m: 0.12
   posture.max_root_jump_m: 0.4

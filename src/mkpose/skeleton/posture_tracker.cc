@@ -26,6 +26,7 @@ bool PostureTrackerOptions::Check(std::string* why) const {
   MKPOSE_CHECK_OPTION_GE(min_primary_landmarks, 1);
   MKPOSE_CHECK_OPTION_LE(min_primary_landmarks, kNumPrimary);
   MKPOSE_CHECK_OPTION_GT(max_secondary_jump_m, 0.0);
+  MKPOSE_CHECK_OPTION_GT(max_arm_secondary_jump_m, 0.0);
   MKPOSE_CHECK_OPTION_GE(min_geodesic_ratio, 0.0);
   MKPOSE_CHECK_OPTION_GT(max_reach_factor, 0.0);
   MKPOSE_CHECK_OPTION_GT(max_root_jump_m, 0.0);
@@ -50,7 +51,10 @@ void PostureTrackerOptions::Register(OptionRegistry* r, const std::string& p) {
   r->Add(p + "min_primary_landmarks", &min_primary_landmarks,
          "tracking: fewest assigned primary landmarks for a fit");
   r->Add(p + "max_secondary_jump_m", &max_secondary_jump_m,
-         "tracking: farthest a secondary landmark may be from its prediction, m");
+         "tracking: farthest a secondary landmark (neck, ankles, knees) may be from its "
+         "prediction, m");
+  r->Add(p + "max_arm_secondary_jump_m", &max_arm_secondary_jump_m,
+         "tracking: the same for the wrist and elbow rings, m");
   r->Add(p + "max_reach_factor", &max_reach_factor,
          "tracking: an extremity within this factor of its limb length (+ max_jump_m) of "
          "the limb root");
@@ -349,11 +353,16 @@ void PostureTracker::Track(const std::vector<Eigen::Vector3f>& points, const Gra
   if (assigned >= options_.min_primary_landmarks) {
     secondary = ComputeSecondaryLandmarks(points, graph, primary, SecondaryOffsets(),
                                           agex.centre_distance_m, options_.landmarks);
-    for (int s = 0; s < kNumSecondary; ++s)
+    for (int s = 0; s < kNumSecondary; ++s) {
+      const bool arm =
+          s == kLmLWrist || s == kLmLElbow || s == kLmRWrist || s == kLmRElbow;
+      const double gate =
+          arm ? options_.max_arm_secondary_jump_m : options_.max_secondary_jump_m;
       if (secondary.valid[s] &&
           (secondary.position[s].cast<double>() - predicted.landmarks[kNumPrimary + s])
-                  .norm() > options_.max_secondary_jump_m)
+                  .norm() > gate)
         secondary.valid[s] = false;
+    }
   }
   out->landmarks_ms = watch.ElapsedMs();
   CopyLandmarks(points, primary, secondary, out);

@@ -38,9 +38,21 @@ struct PostureTrackerOptions {
   // Tracking: fewer assigned primary landmarks than this and the frame set is
   // kLostLandmarks (no fit; the previous posture is reported).
   int min_primary_landmarks = 3;
-  // Tracking: a secondary landmark farther than this from the previous
-  // posture's prediction is dropped (a ring that slid onto a touching limb).
+  // Tracking: a secondary landmark (neck, ankles, knees) farther than this from
+  // the previous posture's prediction is dropped (a ring that slid onto a
+  // touching limb).
   double max_secondary_jump_m = 0.3;
+  // The same for the wrist and elbow rings, tighter: they are the ones that
+  // slide across a contact (synthetic arms_cross: with the forearms on the
+  // chest and each hand on the other arm, the elbow rings run onto the torso
+  // and the other arm, 0.27 and 0.34 m from the true elbows, and the fit
+  // twists the trunk to reach them). Over 24 seeds of arms_cross (3 s), 0.1 /
+  // 0.12 / 0.15 / 0.2 / 0.3 gave a truth median error of 26.6 / 26.9 / 27.4 /
+  // 30.1 / 34.4 mm and kept 52.6 / 50.5 / 44.8 / 45.2 / 42.0% of the naive
+  // graph's invalid edges; hands lost (p90 > 0.3 m) on 10 of 24 at 0.15, 15 at
+  // 0.3. hand_on_hip, tpose, wave, turn, tool and two_workers: within 0.3 mm.
+  // At 30 frame sets/s 0.15 m is a wrist at 4.5 m/s. Beyond the paper.
+  double max_arm_secondary_jump_m = 0.15;
   // Tracking: an extremum is a hand, foot or head only when its geodesic
   // distance from the body centre is at least this fraction of that label's
   // at the T-pose (meant for the bent elbow that becomes an extremum when the
@@ -56,9 +68,10 @@ struct PostureTrackerOptions {
   // extrema on one hand while the hands touch): only the one nearer its
   // prediction is assigned (geodesic/landmarks.h, DropCoincidentHands). Less
   // than a hand's length (~0.19 m), more than the tips of two hands side by
-  // side. Beyond the paper; 0 = off. On 36 seeds of synthetic arms_cross (3 s)
-  // with the previous blob's truth labels the hands are lost (p90 > 0.3 m) on
-  // 11 instead of 18; with the posture's labels 24 instead of 23.
+  // side. Beyond the paper; 0 = off. On seeds 1-24 of synthetic arms_cross
+  // (3 s) with the previous blob's truth labels the hands are lost (p90 > 0.3
+  // m) on 5 instead of 12 (36 seeds, before max_arm_secondary_jump_m: 11
+  // instead of 18; with the posture's labels 24 instead of 23).
   double min_hand_separation_m = 0.12;
   // Tracking: a fit that moves the pelvis farther than this between frame sets
   // is a failure (kFitFailed, previous posture kept); ~3 m/s at 8 Hz.
