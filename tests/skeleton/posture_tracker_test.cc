@@ -256,26 +256,29 @@ TEST(PostureTracker, EmptyBlobAndBadOptions) {
   bad = PostureTrackerOptions();
   bad.fit.max_iterations = 0;
   EXPECT_THROW(PostureTracker{bad}, OptionError);
-  for (double v : {0.0, std::nan("")}) {
+  // A bad value is an OptionError that names the option.
+  struct BadValue {
+    const char* name;
+    double PostureTrackerOptions::*field;
+    double value;
+  };
+  for (const BadValue& c : {
+           BadValue{"max_arm_secondary_jump_m",
+                    &PostureTrackerOptions::max_arm_secondary_jump_m, 0.0},
+           BadValue{"max_arm_secondary_jump_m",
+                    &PostureTrackerOptions::max_arm_secondary_jump_m, std::nan("")},
+           BadValue{"min_hand_separation_m",
+                    &PostureTrackerOptions::min_hand_separation_m, -0.1},
+           BadValue{"min_hand_separation_m",
+                    &PostureTrackerOptions::min_hand_separation_m, std::nan("")},
+       }) {
     bad = PostureTrackerOptions();
-    bad.max_arm_secondary_jump_m = v;
+    bad.*c.field = c.value;
     try {
       PostureTracker{bad};
-      ADD_FAILURE() << "max_arm_secondary_jump_m = " << v << " accepted";
+      ADD_FAILURE() << c.name << " = " << c.value << " accepted";
     } catch (const OptionError& e) {
-      EXPECT_NE(std::string(e.what()).find("max_arm_secondary_jump_m"), std::string::npos)
-          << e.what();
-    }
-  }
-  for (double v : {-0.1, std::nan("")}) {
-    bad = PostureTrackerOptions();
-    bad.min_hand_separation_m = v;
-    try {
-      PostureTracker{bad};
-      ADD_FAILURE() << "min_hand_separation_m = " << v << " accepted";
-    } catch (const OptionError& e) {
-      EXPECT_NE(std::string(e.what()).find("min_hand_separation_m"), std::string::npos)
-          << e.what();
+      EXPECT_NE(std::string(e.what()).find(c.name), std::string::npos) << e.what();
     }
   }
   // Every option has a dotted name, and a set value reaches the struct.
