@@ -40,17 +40,20 @@ struct RefineOptions {
   // which edges they lose: "between" (default) the edges joining two contact
   // vertices, so the band is cut through while each of its points stays joined
   // to its own part's interior; "all" every edge of a contact vertex.
-  // Synthetic hand_on_hip / arms_cross, 3 s, seeds 1-12 (mean over seeds):
+  // Synthetic hand_on_hip / arms_cross, 3 s, seeds 1-12 (mean over seeds; with
+  // the tracker of 7d1c25c, posture.max_arm_secondary_jump_m):
   //                         invalid kept    valid kept  all joints p90 (truth)
-  //   off (sec. 2.2 rules)  46.2 / 65.7%   >= 98.3%    7.8 / 16.8 cm
-  //   between, 0.1          19.9 / 44.4%   >= 96.3%    7.3 / 18.1 cm
-  //   all, 0.2               8.8 / 36.7%   >= 96.2%    7.7 / 23.8 cm
-  // "all" removes more bridges but also the whole of a limb lying on another
-  // (arms_cross' forearms), which then has no extremum; "between" halves the
-  // resting hand's p90 error (hand_on_hip LHand 9.8 -> 4.6 cm) and leaves the
-  // other joints as they were. With the previous blob's truth labels
-  // (mvs.label.previous_source=truth, the vote alone) "between" keeps 7-13%,
-  // "all" 1-4%, the rules alone 18-30%.
+  //   off (sec. 2.2 rules)  46.2 / 67.7%   >= 98.3%    7.8 / 14.2 cm
+  //   between, 0.1          19.8 / 45.4%   >= 97.4%    7.3 / 13.5 cm
+  //   all, 0.1               4.3 / 21.8%   >= 93.4%    8.1 / 13.4 cm
+  //   all, 0.2               8.8 / 33.5%   >= 97.2%    7.7 / 14.1 cm
+  // "all" removes more bridges but also much of a limb lying on another: the
+  // resting arm's elbow on hand_on_hip (LElbow p90 8.7 cm with "between",
+  // 18.7 / 14.2 cm with "all"), and at 0.1 valid edges below the 95%;
+  // "between" halves the resting hand's p90 error (hand_on_hip LHand 9.8 ->
+  // 4.8 cm) and leaves the other joints as they were. With the previous
+  // blob's truth labels (mvs.label.previous_source=truth, the vote alone)
+  // "between" keeps 7-13%, "all" 1-4%, the rules alone 18-30%.
   double contact_fraction = 0.1;
   std::string contact_edges = "between";
   void Register(OptionRegistry* registry, const std::string& prefix);
