@@ -126,8 +126,12 @@ TEST_F(Cli, SweepRunsEmitsAndCollects) {
   const std::string runner = "--runner " + ShellQuote(std::string(MKPOSE_SOURCE_DIR) +
                                                       "/tests/eval/fake_run.sh run");
   const std::string grid = " --grid a=0.03,0.05 --grid b=0:0.1:0.05 ";
-  Output o = Mkpose("sweep " + Q(root / "seq") + grid + "--jobs 2 --quiet --out " +
-                    Q(root / "s") + " " + runner);
+  // The grid on these sequence folders with the fake runner, into `out`.
+  auto sweep = [&](const std::string& sequences, const fs::path& out) {
+    return Mkpose("sweep " + sequences + grid + "--jobs 2 --quiet --out " + Q(out) + " " +
+                  runner);
+  };
+  Output o = sweep(Q(root / "seq"), root / "s");
   ASSERT_EQ(o.status, 0) << o.text;
   EXPECT_NE(o.text.find("best point by error_vicon_m.median (lower is better): 0004"),
             std::string::npos)
@@ -163,23 +167,19 @@ TEST_F(Cli, SweepRunsEmitsAndCollects) {
   // sequence is named (exit 1), one given twice is a usage error (exit 2).
   fs::create_directories(root / "seq2");
   std::ofstream(root / "seq2" / "offset") << 0.2;
-  o = Mkpose("sweep " + Q(root / "seq") + " " + Q(root / "seq2") + grid +
-             "--jobs 2 --quiet --out " + Q(root / "m") + " " + runner);
+  o = sweep(Q(root / "seq") + " " + Q(root / "seq2"), root / "m");
   ASSERT_EQ(o.status, 0) << o.text;
-  EXPECT_NE(o.text.find("0004 a=0.05 b=0.05 = 0.200000 (mean of 2 sequences; 0.1 to 0.3)"),
-            std::string::npos)
+  EXPECT_NE(
+      o.text.find("0004 a=0.05 b=0.05 = 0.200000 (mean of 2 sequences; 0.1 to 0.3)"),
+      std::string::npos)
       << o.text;
   const std::string runs = ReadAll(root / "m" / "sweep_runs.csv");
   EXPECT_EQ(std::count(runs.begin(), runs.end(), '\n'), 13);  // header + 6 x 2 runs
-  o = Mkpose("sweep " + Q(root / "seq") + " " + Q(root / "nowhere") + grid + "--out " +
-             Q(root / "m2") + " " + runner);
+  o = sweep(Q(root / "seq") + " " + Q(root / "nowhere"), root / "m2");
   EXPECT_EQ(o.status, 1);
   EXPECT_NE(o.text.find("nowhere"), std::string::npos) << o.text;
   EXPECT_FALSE(fs::exists(root / "m2"));
-  EXPECT_EQ(Mkpose("sweep " + Q(root / "seq") + " " + Q(root / "seq") + grid + "--out " +
-                   Q(root / "m3") + " " + runner)
-                .status,
-            2);
+  EXPECT_EQ(sweep(Q(root / "seq") + " " + Q(root / "seq"), root / "m3").status, 2);
 }
 
 }  // namespace

@@ -71,7 +71,7 @@ std::string SettingsText(const SweepPoint& p) {
 Json SweepJson(const SweepOptions& o, const std::vector<GridAxis>& axes,
                const std::vector<SweepPoint>& points) {
   Json j = Json::Object();
-  j.Set("sequence", o.sequences.empty() ? std::string() : o.sequences[0]);
+  j.Set("sequence", o.sequences.front());  // Check(): at least one
   if (o.sequences.size() > 1) {
     Json& seqs = j.Set("sequences", Json::Array());
     for (const std::string& q : o.sequences) seqs.Push(q);
@@ -198,6 +198,20 @@ BestSpec ParseBest(const std::string& spec) {
   return b;
 }
 
+// A summary.json figure (dotted name), NaN when absent or not a number.
+double FigureValue(const Json& summary, const std::string& figure) {
+  const Json* j = FindDotted(summary, figure);
+  return j != nullptr && j->is_number() ? j->AsNumber() : NAN;
+}
+
+// DIR/points/<id>, or <id>-s<k> (k zero-padded) with several sequences.
+std::string RunFolder(const SweepPoint& p, size_t sequence, size_t sequences) {
+  if (sequences <= 1) return p.id;
+  const size_t width = std::max<size_t>(2, std::to_string(sequences - 1).size());
+  const std::string k = std::to_string(sequence);
+  return p.id + "-s" + std::string(width - k.size(), '0') + k;
+}
+
 std::string FigureCell(const std::string& figure, double v) {
   // A count stays an integer; its mean over sequences may not be one.
   return figure == "frame_sets_with_posture" && v == std::floor(v) ? FormatJsonNumber(v)
@@ -227,15 +241,11 @@ void WriteOutputs(const fs::path& dir, const std::vector<GridAxis>& axes,
       for (size_t q = 0; q < r.summaries.size(); ++q) {
         std::vector<std::string> row = {r.point.id, sequences[q]};
         for (const auto& kv : r.point.settings) row.push_back(kv.second);
-        SweepRow one;
-        one.summaries = {r.summaries[q]};
         for (const std::string& f : SweepFigures())
-          row.push_back(FigureCell(f, MeanFigure(one, f)));
+          row.push_back(FigureCell(f, FigureValue(r.summaries[q], f)));
         runs.push_back(row);
       }
     WriteCsv(dir / "sweep_runs.csv", runs_header, runs);
-  } else {
-    fs::remove(dir / "sweep_runs.csv");
   }
 
   BestSpec best = ParseBest(best_spec);
@@ -431,20 +441,9 @@ bool SweepOptions::Check(std::string* why) const {
 
 std::vector<SweepRun> SweepRuns(const std::vector<SweepPoint>& points, size_t sequences) {
   std::vector<SweepRun> runs;
-  const int width =
-      std::max<int>(2, static_cast<int>(std::to_string(sequences - 1).size()));
   for (size_t i = 0; i < points.size(); ++i)
-    for (size_t q = 0; q < sequences; ++q) {
-      SweepRun r;
-      r.point = i;
-      r.sequence = q;
-      r.folder = points[i].id;
-      if (sequences > 1) {
-        const std::string k = std::to_string(q);
-        r.folder += "-s" + std::string(static_cast<size_t>(width) - k.size(), '0') + k;
-      }
-      runs.push_back(r);
-    }
+    for (size_t q = 0; q < sequences; ++q)
+      runs.push_back({i, q, RunFolder(points[i], q, sequences)});
   return runs;
 }
 
@@ -453,9 +452,8 @@ double MeanFigure(const SweepRow& row, const std::string& figure, double* min,
   double sum = 0, lo = NAN, hi = NAN;
   int n = 0;
   for (const Json& summary : row.summaries) {
-    const Json* j = FindDotted(summary, figure);
-    if (j == nullptr || !j->is_number()) continue;
-    const double v = j->AsNumber();
+    const double v = FigureValue(summary, figure);
+    if (std::isnan(v)) continue;
     sum += v;
     lo = n == 0 ? v : std::min(lo, v);
     hi = n == 0 ? v : std::max(hi, v);
@@ -471,13 +469,13 @@ std::vector<std::string> PointCommand(const SweepOptions& o, const SweepPoint& p
   if (sequence >= o.sequences.size())
     throw std::out_of_range("PointCommand: sequence " + std::to_string(sequence) +
                             " of " + std::to_string(o.sequences.size()));
-  const std::vector<SweepRun> one = SweepRuns({p}, o.sequences.size());
   std::vector<std::string> argv = o.runner;
   argv.push_back(o.sequences[sequence]);
   argv.push_back("--out");
-  argv.push_back(fs::absolute(o.out_dir / "points" / one[sequence].folder)
-                     .lexically_normal()
-                     .string());
+  argv.push_back(
+      fs::absolute(o.out_dir / "points" / RunFolder(p, sequence, o.sequences.size()))
+          .lexically_normal()
+          .string());
   for (const auto& kv : p.settings) {
     argv.push_back("--set");
     argv.push_back(kv.first + "=" + kv.second);

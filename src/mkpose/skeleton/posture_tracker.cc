@@ -354,8 +354,8 @@ void PostureTracker::Track(const std::vector<Eigen::Vector3f>& points, const Gra
     secondary = ComputeSecondaryLandmarks(points, graph, primary, SecondaryOffsets(),
                                           agex.centre_distance_m, options_.landmarks);
     for (int s = 0; s < kNumSecondary; ++s) {
-      const bool arm =
-          s == kLmLWrist || s == kLmLElbow || s == kLmRWrist || s == kLmRElbow;
+      const int limb = PrimaryOfSecondary(s);  // wrists and elbows: a hand's
+      const bool arm = limb == kLmLHand || limb == kLmRHand;
       const double gate =
           arm ? options_.max_arm_secondary_jump_m : options_.max_secondary_jump_m;
       if (secondary.valid[s] &&
