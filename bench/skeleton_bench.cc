@@ -33,9 +33,11 @@ const Sequence& GetSequence(int spacing_mm) {
 
 // Update() per frame set over the wave, after a T-pose initialisation
 // (untimed). Counters: mean sub-stage ms and LM iterations per fit.
-void BM_PostureUpdate(benchmark::State& state) {
+// BM_PostureUpdateSurface: the same with FitOptions::surface_weight 10 and
+// landmark_loss_m 0.1 (the README's setting for the blob's surface).
+void PostureUpdate(benchmark::State& state, const PostureTrackerOptions& options) {
   const Sequence& s = GetSequence(static_cast<int>(state.range(0)));
-  PostureTracker tracker;
+  PostureTracker tracker(options);
   tracker.Update(s.frames[0].points, s.graphs[0]);
   size_t k = 1;
   double agex = 0, lm = 0, fit = 0, iterations = 0, n = 0;
@@ -51,6 +53,13 @@ void BM_PostureUpdate(benchmark::State& state) {
   state.counters["landmarks_ms"] = lm / n;
   state.counters["fit_ms"] = fit / n;
   state.counters["lm_iterations"] = iterations / n;
+}
+void BM_PostureUpdate(benchmark::State& state) { PostureUpdate(state, {}); }
+void BM_PostureUpdateSurface(benchmark::State& state) {
+  PostureTrackerOptions o;
+  o.fit.surface_weight = 10;
+  o.fit.landmark_loss_m = 0.1;
+  PostureUpdate(state, o);
 }
 
 // The whole posture step including the naive graph build.
@@ -98,6 +107,7 @@ void BM_Fit(benchmark::State& state) {
 }
 
 BENCHMARK(BM_PostureUpdate)->Arg(20)->Arg(25)->Arg(30)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PostureUpdateSurface)->Arg(25)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PostureStepWithGraph)->Arg(25)->Arg(30)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PostureInitialise)->Arg(25)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Fit)->Unit(benchmark::kMillisecond);

@@ -3,7 +3,9 @@
 #include <ceres/ceres.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
+#include <functional>
 #include <random>
 
 #include "mkpose/geodesic/landmarks.h"
@@ -276,6 +278,137 @@ TEST(Fit, ScalarJetDistanceIsTheJetsScalarPart) {
   EXPECT_EQ(checked, 20000);
 }
 
+// Points on a body like `q`'s but not its capsules: each segment's surface
+// has an elliptic cross-section (1.15 and 0.85 times the capsule radius) and
+// elliptic end caps, sampled every 2 cm or so along the axis and every 30
+// degrees around it.
+std::vector<Eigen::Vector3f> EllipticBody(const BodyDimensions& d,
+                                          const PostureParams& q) {
+  std::vector<Eigen::Vector3f> out;
+  const ModelPose pose = ForwardKinematics(d, q);
+  for (const Capsule& c : pose.capsules) {
+    const Eigen::Vector3d axis = c.b - c.a;
+    const double len = axis.norm();
+    const Eigen::Vector3d dir = axis / len;
+    const Eigen::Vector3d u = dir.unitOrthogonal(), v = dir.cross(u);
+    // Along the axis (s in [0, len]) and over the caps (s beyond the ends).
+    const int steps = std::max(2, static_cast<int>(len / 0.02));
+    std::vector<std::pair<double, double>> rings;  // (position along the axis, scale)
+    for (int k = 0; k <= steps; ++k) rings.push_back({len * k / steps, 1.0});
+    for (double phi : {0.5, 1.0, 1.3}) {
+      rings.push_back({-c.radius * std::sin(phi), std::cos(phi)});
+      rings.push_back({len + c.radius * std::sin(phi), std::cos(phi)});
+    }
+    for (const auto& [at, scale] : rings)
+      for (int k = 0; k < 12; ++k) {
+        const double a = k * M_PI / 6;
+        const Eigen::Vector3d p = c.a + dir * at +
+                                  u * (1.15 * c.radius * scale * std::cos(a)) +
+                                  v * (0.85 * c.radius * scale * std::sin(a));
+        out.push_back(p.cast<float>());
+      }
+  }
+  return out;
+}
+
+// The trunk under fixed landmarks: the pelvis turned 0.5 rad about the
+// vertical and the spine turned back, so that the shoulders, knees and all 14
+// landmarks barely move. Eq. (1) cannot see the difference; the blob's
+// surface can.
+TEST(Fit, SurfaceTermTurnsATwistedPelvisBack) {
+  const BodyDimensions d = Dims();
+  const PostureParams truth = RestPosture({0.3, -0.2, 0.98}, 0.8);
+  const ModelPose want = ForwardKinematics(d, truth);
+  PostureParams start = truth;
+  start[kDofRootRx + 2] += 0.5;
+  start[kDofSpine + 2] -= 0.5;
+  start[kDofLHip + 2] -= 0.5;
+  start[kDofRHip + 2] -= 0.5;
+  const std::vector<Eigen::Vector3f> blob = EllipticBody(d, truth);
+  const auto pairs = IntersectionPairs(d, RestPosture({0, 0, 1}, 0));
+  // The angle (rad) between the fitted and the true hip-to-hip directions.
+  auto pelvis_turn = [&](const PostureParams& q) {
+    const ModelPose got = ForwardKinematics(d, q);
+    const Eigen::Vector3d a = got.joints[kJLHip] - got.joints[kJRHip];
+    const Eigen::Vector3d b = want.joints[kJLHip] - want.joints[kJRHip];
+    return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0));
+  };
+  ASSERT_GT(pelvis_turn(start), 0.49);
+  FitOptions o;
+  PostureParams q = start;
+  FitPosture(d, pairs, ExactTargets(d, truth), o, &q, nullptr, &blob);
+  EXPECT_GT(pelvis_turn(q), 0.15) << "eq. (1) alone should leave the pelvis turned";
+  o.surface_weight = 10;
+  q = start;
+  const FitSummary s =
+      FitPosture(d, pairs, ExactTargets(d, truth), o, &q, nullptr, &blob);
+  EXPECT_TRUE(s.usable()) << s.BriefReport();
+  // 0.1 rad: the hip joints within a centimetre of where the turn puts them.
+  EXPECT_LT(pelvis_turn(q), 0.1) << s.BriefReport();
+  const ModelPose got = ForwardKinematics(d, q);
+  for (int j = 0; j < kNumJoints; ++j)
+    EXPECT_LT((got.joints[j] - want.joints[j]).norm(), 0.03) << JointName(j);
+}
+
+// A head extremum on the chest (0.33 m below the head top; the tracker's
+// jump gate is 0.35 m). Only the blob's surface opposes it (the neck is a
+// ball joint): squared, it bends the head well over 12 cm down toward the
+// chest against the surface term; under the Cauchy loss the head points keep
+// it within 8 cm, the other joints within 2 cm.
+TEST(Fit, LandmarkLossLetsTheSurfaceOutvoteAWrongHeadLandmark) {
+  const BodyDimensions d = Dims();
+  const PostureParams truth = SomePosture();
+  const ModelPose want = ForwardKinematics(d, truth);
+  const std::vector<Eigen::Vector3f> blob = EllipticBody(d, truth);
+  LandmarkTargets t = ExactTargets(d, truth);
+  t.position[kLmHead] += Eigen::Vector3d(0.1, 0, -0.33);
+  const auto pairs = IntersectionPairs(d, RestPosture({0, 0, 1}, 0));
+  auto head_error = [&](const PostureParams& q) {
+    return (ForwardKinematics(d, q).joints[kJHead] - want.joints[kJHead]).norm();
+  };
+  FitOptions o;
+  o.surface_weight = 10;
+  PostureParams q = truth;
+  FitPosture(d, pairs, t, o, &q, nullptr, &blob);
+  EXPECT_GT(head_error(q), 0.12) << "squared, the wrong landmark should win";
+  o.landmark_loss_m = 0.1;
+  q = truth;
+  const FitSummary s = FitPosture(d, pairs, t, o, &q, nullptr, &blob);
+  EXPECT_TRUE(s.usable()) << s.BriefReport();
+  EXPECT_LT(head_error(q), 0.08) << s.BriefReport();
+  const ModelPose got = ForwardKinematics(d, q);
+  for (int j = 0; j < kNumJoints; ++j)
+    if (j != kJHead)
+      EXPECT_LT((got.joints[j] - want.joints[j]).norm(), 0.02) << JointName(j);
+}
+
+// Both terms' derivatives against central differences, and weight 0 leaves
+// the cost as eq. (1) has it whatever blob is given.
+TEST(Fit, SurfaceAndLossTermsHaveExactDerivatives) {
+  const BodyDimensions d = Dims();
+  const PostureParams q = SomePosture();
+  PostureParams body = q;
+  body[kDofRootRx + 2] += 0.2;  // so that many samples are outside the capsules
+  body[kDofLElbow] += 0.4;
+  const std::vector<Eigen::Vector3f> blob = EllipticBody(d, body);
+  LandmarkTargets t = ExactTargets(d, SomePosture());
+  t.position[kLmLHand] += Eigen::Vector3d(0.05, -0.08, 0.02);
+  t.position[kNumPrimary + kLmRKnee] += Eigen::Vector3d(0.02, 0.01, 0.0);
+  FitOptions o;
+  o.surface_weight = 3;
+  o.landmark_loss_m = 0.05;
+  const internal::PostureCost cost(d, {}, t, o, q, &blob);
+  ASSERT_EQ(static_cast<int>(cost.surface.size()), o.surface_samples);
+  const std::vector<double> r = FitResiduals(d, {}, t, o, q, q, &blob);
+  int outside = 0;
+  for (int k = static_cast<int>(r.size()) - o.surface_samples;
+       k < static_cast<int>(r.size()); ++k)
+    outside += r[k] > 0;
+  ASSERT_GT(outside, 30) << "the comparison should cover the surface term";
+  ExpectJacobiansMatch(cost, q);
+  FitOptions off;
+  EXPECT_EQ(FitResiduals(d, {}, t, off, q, q, &blob), FitResiduals(d, {}, t, off, q, q));
+}
 TEST(Fit, SummaryStartsPessimisticAndBadOptionsThrow) {
   FitSummary s;
   EXPECT_FALSE(s.usable());
@@ -286,6 +419,21 @@ TEST(Fit, SummaryStartsPessimisticAndBadOptionsThrow) {
   EXPECT_NE(why.find("max_iterations"), std::string::npos);
   PostureParams q = RestPosture({0, 0, 1}, 0);
   EXPECT_THROW(FitPosture(Dims(), {}, LandmarkTargets(), bad, &q), OptionError);
+  // The terms beyond eq. (1): each bad value names its option.
+  const std::vector<std::pair<std::string, std::function<void(FitOptions*)>>> cases = {
+      {"surface_weight", [](FitOptions* o) { o->surface_weight = -1; }},
+      {"surface_weight", [](FitOptions* o) { o->surface_weight = std::nan(""); }},
+      {"surface_samples", [](FitOptions* o) { o->surface_samples = 0; }},
+      {"landmark_loss_m", [](FitOptions* o) { o->landmark_loss_m = -0.1; }},
+      {"landmark_loss_m", [](FitOptions* o) { o->landmark_loss_m = std::nan(""); }},
+  };
+  for (const auto& [name, set] : cases) {
+    FitOptions o;
+    set(&o);
+    std::string w;
+    EXPECT_FALSE(o.Check(&w)) << name;
+    EXPECT_NE(w.find(name), std::string::npos) << w;
+  }
 }
 
 }  // namespace

@@ -110,6 +110,36 @@ TEST(PostureTracker, TracksAWaveAndATurn) {
   EXPECT_LT(Median(medians), 0.07);
 }
 
+// The surface term (FitOptions::surface_weight) reaches the tracker's fits:
+// the wave tracked with it on is tracked as well, and its fits differ from
+// eq. (1)'s (the term is not silently dropped between tracker and fit).
+TEST(PostureTracker, SurfaceTermReachesTheTrackingFits) {
+  PostureTrackerOptions with;
+  with.fit.surface_weight = 10;
+  with.fit.landmark_loss_m = 0.1;
+  PostureTracker plain, surface(with);
+  const BodyCloud tpose = MakeTestBody(test::TPose(1.75, 0.6));
+  ASSERT_EQ(UpdateWith(&plain, tpose).status, PostureStatus::kInitialised);
+  ASSERT_EQ(UpdateWith(&surface, tpose).status, PostureStatus::kInitialised);
+  double largest_difference = 0;
+  for (int k = 1; k <= 8; ++k) {
+    const BodyCloud b = MakeTestBody(test::Wave(k / 8.0, 1.75, 0.6));
+    const PostureEstimate e0 = UpdateWith(&plain, b);
+    const PostureEstimate e1 = UpdateWith(&surface, b);
+    ASSERT_EQ(e1.status, PostureStatus::kTracked) << k << Describe(e1, b);
+    if (std::getenv("MKPOSE_VERBOSE"))
+      std::cout << "wave " << k << " " << Median(JointErrors(e0, b)) << " "
+                << Median(JointErrors(e1, b)) << "\n";
+    for (int j = 0; j < kNumJoints; ++j)
+      largest_difference =
+          std::max(largest_difference, (e0.joints[j] - e1.joints[j]).norm());
+    EXPECT_LT((e1.joints[kJRHand] - b.joints[kJRHand]).norm(), 0.1)
+        << k << Describe(e1, b);
+    EXPECT_LT(Median(JointErrors(e1, b)), 0.07) << k << Describe(e1, b);
+  }
+  EXPECT_GT(largest_difference, 0.005);
+}
+
 // Occludes the right forearm while it rises, shows it again; returns the
 // right hand's error at the end.
 double OcclusionRun(const PostureTrackerOptions& options, PostureEstimate* last) {

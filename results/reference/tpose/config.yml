@@ -101,6 +101,9 @@ options:
   posture.fit.intersection_weight: 1
   posture.fit.temporal_weight: 0.02
   posture.fit.spine_straight_weight: 0.1
+  posture.fit.surface_weight: 0
+  posture.fit.surface_samples: 300
+  posture.fit.landmark_loss_m: 0
   posture.fit.joint_limits: false
   posture.fit.length_prior_weight: 0.3
   posture.fit.min_length_scale: 0.8

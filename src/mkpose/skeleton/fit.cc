@@ -23,6 +23,9 @@ bool FitOptions::Check(std::string* why) const {
   MKPOSE_CHECK_OPTION_GE(intersection_weight, 0.0);
   MKPOSE_CHECK_OPTION_GE(temporal_weight, 0.0);
   MKPOSE_CHECK_OPTION_GE(spine_straight_weight, 0.0);
+  MKPOSE_CHECK_OPTION_GE(surface_weight, 0.0);
+  MKPOSE_CHECK_OPTION_GE(surface_samples, 1);
+  MKPOSE_CHECK_OPTION_GE(landmark_loss_m, 0.0);
   MKPOSE_CHECK_OPTION_GE(length_prior_weight, 0.0);
   MKPOSE_CHECK_OPTION_GT(min_length_scale, 0.0);
   MKPOSE_CHECK_OPTION_LE(min_length_scale, 1.0);
@@ -46,6 +49,14 @@ void FitOptions::Register(OptionRegistry* r, const std::string& p) {
          "beyond eq. (1): pull of joint angles to the start posture (0 = paper)");
   r->Add(p + "spine_straight_weight", &spine_straight_weight,
          "beyond eq. (1): pull of the spine toward straight (0 = paper)");
+  r->Add(p + "surface_weight", &surface_weight,
+         "beyond eq. (1): pull of blob points outside every capsule on the nearest "
+         "capsule (0 = paper)");
+  r->Add(p + "surface_samples", &surface_samples,
+         "beyond eq. (1): blob points the surface term samples");
+  r->Add(p + "landmark_loss_m", &landmark_loss_m,
+         "beyond eq. (1): Cauchy loss scale of the landmark residuals, m (0 = paper: "
+         "squares)");
   r->Add(p + "joint_limits", &joint_limits, "elbows and knees bend one way only");
   r->Add(p + "length_prior_weight", &length_prior_weight,
          "initialisation: pull of the fitted length scales toward 1");
@@ -80,8 +91,9 @@ std::vector<double> FitResiduals(const BodyDimensions& dims,
                                  const std::vector<std::pair<int, int>>& pairs,
                                  const LandmarkTargets& targets,
                                  const FitOptions& options, const PostureParams& start,
-                                 const PostureParams& q) {
-  internal::PostureCost cost(dims, pairs, targets, options, start);
+                                 const PostureParams& q,
+                                 const std::vector<Eigen::Vector3f>* surface) {
+  internal::PostureCost cost(dims, pairs, targets, options, start, surface);
   std::vector<double> r(cost.num_residuals());
   cost(q.data(), r.data());
   return r;
@@ -90,11 +102,12 @@ std::vector<double> FitResiduals(const BodyDimensions& dims,
 FitSummary FitPosture(const BodyDimensions& dims,
                       const std::vector<std::pair<int, int>>& pairs,
                       const LandmarkTargets& targets, const FitOptions& options,
-                      PostureParams* q, LengthScales* scales) {
+                      PostureParams* q, LengthScales* scales,
+                      const std::vector<Eigen::Vector3f>* surface) {
   std::string why;
   if (!options.Check(&why)) throw OptionError("fit: " + why);
   FitSummary out;
-  auto* functor = new internal::PostureCost(dims, pairs, targets, options, *q);
+  auto* functor = new internal::PostureCost(dims, pairs, targets, options, *q, surface);
   out.num_landmarks = static_cast<int>(functor->active.size());
   out.num_pairs = static_cast<int>(pairs.size());
   const int num_residuals = functor->num_residuals();

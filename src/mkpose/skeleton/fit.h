@@ -37,6 +37,26 @@ struct FitOptions {
   // "pelvis forward, torso leaning back" costs the landmarks almost nothing;
   // a real bend (0.5 rad) moves the neck by ~0.2 m and still wins. 0 = paper.
   double spine_straight_weight = 0.1;
+  // Beyond eq. (1): the blob's surface. Eq. (1) sees the body only through its
+  // 14 landmarks, and between the neck and the knees there is none, so the
+  // trunk can twist and slide under the limbs at little cost. Each of
+  // surface_samples blob points (every n/surface_samples-th) outside every
+  // capsule pulls the surface of the capsule whose axis is nearest: residual
+  // surface_weight * (axis distance - radius) / sqrt(surface_samples), so the
+  // term is the weight squared times the mean squared gap, whatever the sample
+  // count. Tracking fits only (not the T-pose initialisation, whose radii are
+  // measured after it); 0 = paper. Measured in README.md ("Fitting the
+  // blob's surface"): 10 with landmark_loss_m 0.1 halves the all-joint p90
+  // error on the contact scenarios, but the naive graph then does as well as
+  // the MVS on arms_cross, and the resting hand of hand_on_hip does worse.
+  double surface_weight = 0.0;
+  int surface_samples = 300;
+  // Beyond eq. (1): a Cauchy loss on each landmark's residual, with this
+  // scale (m): a landmark this far off costs log 2 times its square, one
+  // 0.35 m off (a head extremum on the chest) about a fifth of its square, and
+  // pulls with a twelfth of the force, so that the surface term can outvote
+  // it. 0 = the paper's squares.
+  double landmark_loss_m = 0.0;
   // Elbows and knees bend one way only (with 0.15 rad of hyperextension).
   bool joint_limits = false;
   // Length-scale fit (initialisation): the prior pulling each scale to 1,
@@ -75,18 +95,22 @@ const char* TerminationName(FitSummary::Termination t);
 
 // Fits `q` in place, starting from its value. With `scales` (the T-pose
 // initialisation), the length scales are fitted too, starting from their value.
+// `surface` (the blob's points) feeds FitOptions::surface_weight's term;
+// without it, or at weight 0, that term is absent.
 FitSummary FitPosture(const BodyDimensions& dims,
                       const std::vector<std::pair<int, int>>& pairs,
                       const LandmarkTargets& targets, const FitOptions& options,
-                      PostureParams* q, LengthScales* scales = nullptr);
+                      PostureParams* q, LengthScales* scales = nullptr,
+                      const std::vector<Eigen::Vector3f>* surface = nullptr);
 
 // The residuals of the fit at q (double), for tests and diagnostics: 3 per
-// valid landmark, one per pair, then the temporal term against `start` and
-// the straight-spine term.
+// valid landmark, one per pair, then the temporal term against `start`, the
+// straight-spine term and the surface term's samples of `surface`.
 std::vector<double> FitResiduals(const BodyDimensions& dims,
                                  const std::vector<std::pair<int, int>>& pairs,
                                  const LandmarkTargets& targets,
                                  const FitOptions& options, const PostureParams& start,
-                                 const PostureParams& q);
+                                 const PostureParams& q,
+                                 const std::vector<Eigen::Vector3f>* surface = nullptr);
 
 }  // namespace mkpose

@@ -4,7 +4,10 @@
 
 #include <ceres/jet.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 #include <type_traits>
 #include <vector>
 
@@ -40,17 +43,25 @@ template <typename T>
 constexpr bool kIsJet = !std::is_same_v<T, double>;
 
 struct PostureCost {
+  // `blob` (optional): the points FitOptions::surface_weight's term samples.
   PostureCost(const BodyDimensions& dims, const std::vector<std::pair<int, int>>& pairs,
               const LandmarkTargets& targets, const FitOptions& options,
-              const PostureParams& start)
+              const PostureParams& start,
+              const std::vector<Eigen::Vector3f>* blob = nullptr)
       : dims(dims), pairs(pairs), targets(targets), options(options), start(start) {
     for (int l = 0; l < kNumModelLandmarks; ++l)
       if (targets.valid[l]) active.push_back(l);
+    if (options.surface_weight > 0 && blob != nullptr && !blob->empty()) {
+      const size_t n = blob->size();
+      const size_t m = std::min<size_t>(n, static_cast<size_t>(options.surface_samples));
+      surface.reserve(m);
+      for (size_t k = 0; k < m; ++k) surface.push_back((*blob)[k * n / m].cast<double>());
+    }
   }
   int num_residuals() const {
     return 3 * static_cast<int>(active.size()) + static_cast<int>(pairs.size()) +
            (options.temporal_weight > 0 ? kNumDof - kDofRootRx : 0) +
-           (options.spine_straight_weight > 0 ? 3 : 0);
+           (options.spine_straight_weight > 0 ? 3 : 0) + static_cast<int>(surface.size());
   }
 
   template <typename T>
@@ -67,8 +78,20 @@ struct PostureCost {
     int k = 0;
     for (int l : active) {
       const double w = l < 5 ? options.primary_weight : options.secondary_weight;
+      T* r = residual + k;
       for (int c = 0; c < 3; ++c)
         residual[k++] = T(w) * (pose.landmarks[l][c] - T(targets.position[l][c]));
+      if (options.landmark_loss_m > 0) {
+        // Cauchy: |r'|^2 = c^2 log(1 + |r|^2 / c^2), r' along r (c in the
+        // weighted units of r). log1p keeps f exact for small residuals (1 at
+        // 0, where the epsilon keeps 0/0 away).
+        using std::log1p;
+        using std::sqrt;
+        const double c2 = options.landmark_loss_m * options.landmark_loss_m * w * w;
+        const T s2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + T(1e-30);
+        const T f = sqrt(T(c2) * log1p(s2 / T(c2)) / s2);
+        for (int c = 0; c < 3; ++c) r[c] *= f;
+      }
     }
     // Eq. (1) sums c_ij over ordered pairs i != j: each unordered pair twice.
     const double wi = options.intersection_weight * std::sqrt(2.0);
@@ -100,6 +123,33 @@ struct PostureCost {
     if (options.spine_straight_weight > 0)
       for (int p = kDofSpine; p < kDofSpine + 3; ++p)
         residual[k++] = T(options.spine_straight_weight) * q[p];
+    if (!surface.empty()) {
+      // Decided on the scalar parts: a sample inside any capsule costs 0;
+      // outside, it pulls the capsule with the nearest axis (a thin limb on
+      // the fat torso or pelvis keeps its own points).
+      std::array<Eigen::Vector3d, kNumSegments> a0, b0;
+      for (int c = 0; c < kNumSegments; ++c) {
+        a0[c] = ScalarPart(pose.a[c]);
+        b0[c] = ScalarPart(pose.b[c]);
+      }
+      const double w =
+          options.surface_weight / std::sqrt(static_cast<double>(surface.size()));
+      for (const Eigen::Vector3d& p : surface) {
+        bool inside = false;
+        double nearest_axis = std::numeric_limits<double>::infinity();
+        int nearest = 0;
+        for (int c = 0; c < kNumSegments; ++c) {
+          const double axis = PointSegmentDistance(p, a0[c], b0[c]);
+          inside |= axis <= dims.radius[c + 1];
+          if (axis < nearest_axis) nearest_axis = axis, nearest = c;
+        }
+        residual[k++] =
+            inside ? T(0)
+                   : T(w) * (PointSegmentDistanceT(V3<T>(p.cast<T>()), pose.a[nearest],
+                                                   pose.b[nearest]) -
+                             T(dims.radius[nearest + 1]));
+      }
+    }
     return true;
   }
 
@@ -109,6 +159,7 @@ struct PostureCost {
   FitOptions options;
   PostureParams start;
   std::vector<int> active;
+  std::vector<Eigen::Vector3d> surface;  // the surface term's blob samples
   // Off: every pair's distance in Jets (the reference the tests compare with).
   bool prune_separated_pairs = true;
 };

@@ -127,6 +127,19 @@ void ForwardKinematicsT(const BodyDimensions& d, const T* q, PoseT<T>* out,
   }
 }
 
+// Distance from p to the segment [a, b], as geometry/distance.cc, for any
+// scalar; the epsilon keeps the derivative finite on the axis.
+template <typename T>
+T PointSegmentDistanceT(const V3<T>& p, const V3<T>& a, const V3<T>& b) {
+  using std::sqrt;
+  const V3<T> ab = b - a;
+  const T len2 = ab.squaredNorm();
+  T t = len2 > T(1e-24) ? (p - a).dot(ab) / len2 : T(0);
+  if (t < T(0)) t = T(0);
+  if (t > T(1)) t = T(1);
+  return sqrt((p - (a + ab * t)).squaredNorm() + T(1e-12));
+}
+
 // Distance between the segments [p0, p1] and [q0, q1] (Ericson, Real-Time
 // Collision Detection, sec. 5.1.9), as geometry/distance.cc, for any scalar.
 // A tiny epsilon under the root keeps the derivative finite at contact.

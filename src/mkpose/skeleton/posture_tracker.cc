@@ -374,8 +374,8 @@ void PostureTracker::Track(const std::vector<Eigen::Vector3f>& points, const Gra
   }
   watch.Restart();
   PostureParams q = q_;
-  out->fit =
-      FitPosture(dims_, pairs_, Targets(points, primary, secondary), options_.fit, &q);
+  out->fit = FitPosture(dims_, pairs_, Targets(points, primary, secondary), options_.fit,
+                        &q, nullptr, &points);
   out->fit_ms = watch.ElapsedMs();
   const double root_jump =
       std::hypot(q[kDofRootTx] - q_[kDofRootTx], q[kDofRootTx + 1] - q_[kDofRootTx + 1],
