@@ -408,6 +408,10 @@ TEST(Fit, SurfaceAndLossTermsHaveExactDerivatives) {
   ExpectJacobiansMatch(cost, q);
   FitOptions off;
   EXPECT_EQ(FitResiduals(d, {}, t, off, q, q, &blob), FitResiduals(d, {}, t, off, q, q));
+  // A landmark kind weighted 0 stays 0 under the loss (no 0/0).
+  FitOptions unweighted = o;
+  unweighted.primary_weight = 0;
+  for (double v : FitResiduals(d, {}, t, unweighted, q, q, &blob)) ASSERT_TRUE(std::isfinite(v));
 }
 TEST(Fit, SummaryStartsPessimisticAndBadOptionsThrow) {
   FitSummary s;
