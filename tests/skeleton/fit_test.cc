@@ -411,8 +411,10 @@ TEST(Fit, SurfaceAndLossTermsHaveExactDerivatives) {
   // A landmark kind weighted 0 stays 0 under the loss (no 0/0).
   FitOptions unweighted = o;
   unweighted.primary_weight = 0;
-  for (double v : FitResiduals(d, {}, t, unweighted, q, q, &blob)) ASSERT_TRUE(std::isfinite(v));
+  for (double v : FitResiduals(d, {}, t, unweighted, q, q, &blob))
+    ASSERT_TRUE(std::isfinite(v));
 }
+
 TEST(Fit, SummaryStartsPessimisticAndBadOptionsThrow) {
   FitSummary s;
   EXPECT_FALSE(s.usable());
