@@ -45,6 +45,16 @@ LandmarkTargets ExactTargets(const BodyDimensions& d, const PostureParams& q) {
   return t;
 }
 
+// Every joint of `q`'s pose within `tolerance_m` of `want`'s, but `skip`.
+void ExpectJointsNear(const BodyDimensions& d, const PostureParams& q,
+                      const ModelPose& want, double tolerance_m, int skip = -1) {
+  const ModelPose got = ForwardKinematics(d, q);
+  for (int j = 0; j < kNumJoints; ++j) {
+    if (j == skip) continue;
+    EXPECT_LT((got.joints[j] - want.joints[j]).norm(), tolerance_m) << JointName(j);
+  }
+}
+
 TEST(Model, RestPoseIsATPoseFacingYaw) {
   const BodyDimensions d = Dims();
   const ModelPose p = ForwardKinematics(d, RestPosture({0, 0, 1}, M_PI / 2));  // faces +y
@@ -83,9 +93,7 @@ TEST(Fit, RecoversAKnownPostureFromExactLandmarks) {
   const FitSummary s = FitPosture(d, {}, ExactTargets(d, truth), o, &q);
   EXPECT_TRUE(s.usable()) << s.BriefReport();
   EXPECT_LT(s.final_cost, 1e-6) << s.BriefReport();
-  const ModelPose got = ForwardKinematics(d, q);
-  for (int j = 0; j < kNumJoints; ++j)
-    EXPECT_LT((got.joints[j] - want.joints[j]).norm(), 0.02) << JointName(j);
+  ExpectJointsNear(d, q, want, 0.02);
 }
 
 TEST(Fit, RecoversWithTheTemporalTermFromANearbyStart) {
@@ -97,9 +105,7 @@ TEST(Fit, RecoversWithTheTemporalTermFromANearbyStart) {
   const FitSummary s = FitPosture(d, IntersectionPairs(d, RestPosture({0, 0, 1}, 0)),
                                   ExactTargets(d, truth), FitOptions(), &q);
   EXPECT_TRUE(s.usable()) << s.BriefReport();
-  const ModelPose got = ForwardKinematics(d, q);
-  for (int j = 0; j < kNumJoints; ++j)
-    EXPECT_LT((got.joints[j] - want.joints[j]).norm(), 0.02) << JointName(j);
+  ExpectJointsNear(d, q, want, 0.02);
 }
 
 // The left forearm swung across the chest, through the torso.
@@ -345,9 +351,7 @@ TEST(Fit, SurfaceTermTurnsATwistedPelvisBack) {
   EXPECT_TRUE(s.usable()) << s.BriefReport();
   // 0.1 rad: the hip joints within a centimetre of where the turn puts them.
   EXPECT_LT(pelvis_turn(q), 0.1) << s.BriefReport();
-  const ModelPose got = ForwardKinematics(d, q);
-  for (int j = 0; j < kNumJoints; ++j)
-    EXPECT_LT((got.joints[j] - want.joints[j]).norm(), 0.03) << JointName(j);
+  ExpectJointsNear(d, q, want, 0.03);
 }
 
 // A head extremum on the chest (0.33 m below the head top; the tracker's
@@ -376,10 +380,7 @@ TEST(Fit, LandmarkLossLetsTheSurfaceOutvoteAWrongHeadLandmark) {
   const FitSummary s = FitPosture(d, pairs, t, o, &q, nullptr, &blob);
   EXPECT_TRUE(s.usable()) << s.BriefReport();
   EXPECT_LT(head_error(q), 0.08) << s.BriefReport();
-  const ModelPose got = ForwardKinematics(d, q);
-  for (int j = 0; j < kNumJoints; ++j)
-    if (j != kJHead)
-      EXPECT_LT((got.joints[j] - want.joints[j]).norm(), 0.02) << JointName(j);
+  ExpectJointsNear(d, q, want, 0.02, kJHead);
 }
 
 // Both terms' derivatives against central differences, and weight 0 leaves

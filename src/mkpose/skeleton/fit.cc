@@ -50,8 +50,8 @@ void FitOptions::Register(OptionRegistry* r, const std::string& p) {
   r->Add(p + "spine_straight_weight", &spine_straight_weight,
          "beyond eq. (1): pull of the spine toward straight (0 = paper)");
   r->Add(p + "surface_weight", &surface_weight,
-         "beyond eq. (1): pull of blob points outside every capsule on the nearest "
-         "capsule (0 = paper)");
+         "beyond eq. (1): pull of blob points outside every capsule on the capsule "
+         "with the nearest axis (0 = paper)");
   r->Add(p + "surface_samples", &surface_samples,
          "beyond eq. (1): blob points the surface term samples");
   r->Add(p + "landmark_loss_m", &landmark_loss_m,

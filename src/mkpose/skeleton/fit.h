@@ -44,11 +44,12 @@ struct FitOptions {
   // capsule pulls the surface of the capsule whose axis is nearest: residual
   // surface_weight * (axis distance - radius) / sqrt(surface_samples), so the
   // term is the weight squared times the mean squared gap, whatever the sample
-  // count. Tracking fits only (not the T-pose initialisation, whose radii are
-  // measured after it); 0 = paper. Measured in README.md ("Fitting the
-  // blob's surface"): 10 with landmark_loss_m 0.1 halves the all-joint p90
-  // error on the contact scenarios, but the naive graph then does as well as
-  // the MVS on arms_cross, and the resting hand of hand_on_hip does worse.
+  // count. The tracker passes the blob to its tracking fits only (not to the
+  // T-pose initialisation, whose radii are measured after it); 0 = paper.
+  // Measured in README.md ("Fitting the blob's surface"): 10 with
+  // landmark_loss_m 0.1 halves the all-joint p90 error on the contact
+  // scenarios, but the naive graph then does as well as the MVS on
+  // arms_cross, and the resting hand of hand_on_hip does worse.
   double surface_weight = 0.0;
   int surface_samples = 300;
   // Beyond eq. (1): a Cauchy loss on each landmark's residual, with this

@@ -79,8 +79,9 @@ struct PostureCost {
     for (int l : active) {
       const double w = l < 5 ? options.primary_weight : options.secondary_weight;
       T* r = residual + k;
+      k += 3;
       for (int c = 0; c < 3; ++c)
-        residual[k++] = T(w) * (pose.landmarks[l][c] - T(targets.position[l][c]));
+        r[c] = T(w) * (pose.landmarks[l][c] - T(targets.position[l][c]));
       if (options.landmark_loss_m > 0 && w > 0) {  // w = 0: the residual is 0 anyway
         // Cauchy: |r'|^2 = c^2 log(1 + |r|^2 / c^2), r' along r (c in the
         // weighted units of r). log1p keeps f exact for small residuals (1 at
