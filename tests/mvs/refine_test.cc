@@ -438,5 +438,31 @@ TEST(CompareLabels, CountsOverKnownTruth) {
   EXPECT_EQ(a.unlabelled, 1);
 }
 
+// The vote labels a blob as subject 0; the truth says whose each point is.
+// Worker 2's blob (truth subject 1): its own points count by segment, a point
+// of worker 1 reaching into it is wrong whatever its label.
+TEST(CompareBlobLabels, ComparesSegmentsWithinTheBlobsSubject) {
+  const int a = LabelOf(1, kLHand), b = LabelOf(1, kTorso), other = LabelOf(0, kLHand);
+  const BlobLabelAgreement r = CompareBlobLabels(
+      {kLHand, kTorso, kTorso, 0, kLHand, kHead}, {a, b, a, a, other, 0});
+  EXPECT_EQ(r.total.known, 5);
+  EXPECT_EQ(r.total.correct, 2);  // the hand and the torso point
+  EXPECT_EQ(r.total.wrong, 2);    // the hand labelled torso, worker 1's hand
+  EXPECT_EQ(r.total.unlabelled, 1);
+  EXPECT_EQ(r.other, 1);
+  EXPECT_EQ(r.known_by_segment[kLHand - 1], 3);
+  EXPECT_EQ(r.correct_by_segment[kLHand - 1], 1);
+  EXPECT_EQ(r.known_by_segment[kTorso - 1], 1);
+  EXPECT_EQ(r.correct_by_segment[kTorso - 1], 1);
+  EXPECT_EQ(r.known_by_segment[kHead - 1], 0);  // truth 0: not counted
+}
+
+TEST(CompareBlobLabels, NoTruthCountsNothingAndSizesMustMatch) {
+  const BlobLabelAgreement r = CompareBlobLabels({kHead, kTorso}, {0, 0});
+  EXPECT_EQ(r.total.known, 0);
+  EXPECT_EQ(r.known_by_segment[kHead - 1], 0);
+  EXPECT_THROW(CompareBlobLabels({kHead}, {}), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace mkpose

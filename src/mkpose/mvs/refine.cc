@@ -248,4 +248,41 @@ LabelAgreement CompareLabels(const std::vector<int>& labels,
   return a;
 }
 
+BlobLabelAgreement CompareBlobLabels(const std::vector<int>& labels,
+                                     const std::vector<int>& truth_labels) {
+  if (labels.size() != truth_labels.size())
+    throw std::invalid_argument("CompareBlobLabels: " + std::to_string(labels.size()) +
+                                " labels but " + std::to_string(truth_labels.size()) +
+                                " truth labels");
+  // The blob's subject: the most frequent among the known truth labels.
+  std::vector<int64_t> per_subject;
+  for (int t : truth_labels) {
+    if (t <= 0) continue;
+    const size_t subject = static_cast<size_t>(t / 16);
+    if (per_subject.size() <= subject) per_subject.resize(subject + 1, 0);
+    ++per_subject[subject];
+  }
+  const int blob_subject = static_cast<int>(
+      std::max_element(per_subject.begin(), per_subject.end()) - per_subject.begin());
+  BlobLabelAgreement a;
+  for (size_t i = 0; i < labels.size(); ++i) {
+    const int t = truth_labels[i];
+    if (t <= 0) continue;
+    ++a.total.known;
+    const int segment = t % 16;
+    const bool own = t / 16 == blob_subject && segment >= 1 && segment <= kNumSegments;
+    if (own) ++a.known_by_segment[segment - 1];
+    if (labels[i] == 0) {
+      ++a.total.unlabelled;
+    } else if (own && labels[i] % 16 == segment) {
+      ++a.total.correct;
+      ++a.correct_by_segment[segment - 1];
+    } else {
+      ++a.total.wrong;
+    }
+    if (!own) ++a.other;
+  }
+  return a;
+}
+
 }  // namespace mkpose

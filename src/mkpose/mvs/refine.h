@@ -3,11 +3,13 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "mkpose/geodesic/graph.h"
+#include "mkpose/geometry/body.h"
 
 namespace mkpose {
 
@@ -116,5 +118,21 @@ struct LabelAgreement {
 };
 LabelAgreement CompareLabels(const std::vector<int>& labels,
                              const std::vector<int>& truth_labels);
+
+// One blob's MVS labels against its points' truth, segment by segment. The
+// vote labels a blob as one subject (LabelOf(0, segment)), while truth labels
+// say which subject each point belongs to: the blob's subject is the one most
+// of its known points belong to (the lowest index on a tie). A point of that
+// subject is correct when its MVS segment is its truth segment; a point of
+// another subject is wrong whatever its label (and is counted in `other`, not
+// per segment). Per segment: index segment - 1, over the blob subject's points.
+struct BlobLabelAgreement {
+  LabelAgreement total;
+  int64_t other = 0;  // known points of another subject
+  std::array<int64_t, kNumSegments> known_by_segment{};
+  std::array<int64_t, kNumSegments> correct_by_segment{};
+};
+BlobLabelAgreement CompareBlobLabels(const std::vector<int>& labels,
+                                     const std::vector<int>& truth_labels);
 
 }  // namespace mkpose
