@@ -7,6 +7,7 @@
 #include <string>
 
 #include "mkpose/eval/json.h"
+#include "mkpose/geometry/body.h"
 #include "sequences.h"
 
 namespace mkpose::testing {
@@ -139,6 +140,29 @@ TEST_P(SelfContact, GivenTruePreviousLabelsTheVoteCutsMostInvalidEdges) {
   ASSERT_TRUE(g.is_object());
   EXPECT_LE(g["invalid_kept_pct"].AsNumber(), 20.0);
   EXPECT_GE(g["valid_kept_pct"].AsNumber(), 98.0);
+  // The vote moves the true labels across a segment boundary by a point or two
+  // at most: nine points in ten keep their segment, and no segment, not even
+  // the touching hands and forearms, falls below 85%.
+  const Json& l = summary["labels"];
+  ASSERT_TRUE(l.is_object());
+  EXPECT_GE(l["truth_correct_pct"].AsNumber(), 90.0);
+  const Json& by_segment = l["truth_correct_by_segment_pct"];
+  ASSERT_TRUE(by_segment.is_object());
+  for (int k = 1; k <= kNumSegments; ++k) {
+    ASSERT_TRUE(by_segment[SegmentName(k)].is_number()) << SegmentName(k);
+    EXPECT_GE(by_segment[SegmentName(k)].AsNumber(), 85.0) << SegmentName(k);
+  }
+  // labels.csv's per-frame-set counts add up to the summary's figure.
+  const auto rows = ReadCsv(run / "labels.csv");
+  const int known_col = Column(rows[0], "truth_known"),
+            correct_col = Column(rows[0], "truth_correct");
+  double known = 0, correct = 0;
+  for (size_t r = 1; r < rows.size(); ++r) {
+    known += std::stod(rows[r][known_col]);
+    correct += std::stod(rows[r][correct_col]);
+  }
+  ASSERT_GT(known, 0);
+  EXPECT_NEAR(100 * correct / known, l["truth_correct_pct"].AsNumber(), 0.01);
   // With that graph the tracker keeps both hands through the contact. On
   // arms_cross AGEX puts two extrema on one hand where the fingertips cross;
   // without posture.min_hand_separation_m the other hand's label takes one and
@@ -196,6 +220,17 @@ TEST(Mvs, TruthSourceWithoutTruthLabelsIsAnOptionError) {
   EXPECT_EQ(RunMkpose("run " + real.string() + " --out " + out.string() + " --quiet", &text),
             0)
       << text;
+  // Without truth labels there is nothing to score the vote against: null in
+  // summary.json, empty cells in labels.csv.
+  const Json labels = ReadJsonFile(out / "summary.json")["labels"];
+  ASSERT_TRUE(labels.is_object());
+  EXPECT_TRUE(labels["truth_correct_pct"].is_null());
+  EXPECT_TRUE(labels["truth_correct_by_segment_pct"].is_null());
+  const auto rows = ReadCsv(out / "labels.csv");
+  ASSERT_GT(rows.size(), 1u);
+  const int known_col = Column(rows[0], "truth_known");
+  ASSERT_GE(known_col, 0);
+  for (size_t r = 1; r < rows.size(); ++r) EXPECT_EQ(rows[r][known_col], "") << r;
 }
 
 TEST(Mvs, ReportShowsBothRunsSideBySide) {
@@ -207,6 +242,11 @@ TEST(Mvs, ReportShowsBothRunsSideBySide) {
   EXPECT_NE(run_md.find("| invalid edges kept, refined of naive (%) |"), std::string::npos)
       << run_md;
   EXPECT_NE(run_md.find("| valid edges kept (%) |"), std::string::npos) << run_md;
+  // ...and, on a synthetic sequence, the vote scored against the truth labels.
+  EXPECT_NE(run_md.find("| MVS labels matching the truth (%) |"), std::string::npos)
+      << run_md;
+  EXPECT_NE(run_md.find("## MVS labels against the truth, by segment"), std::string::npos)
+      << run_md;
   std::string text;
   ASSERT_EQ(RunMkpose("report " + on.string() + " --no-plots --beside " + off.string() +
                           " --labels 'MVS on,MVS off'", &text), 0) << text;
@@ -215,6 +255,8 @@ TEST(Mvs, ReportShowsBothRunsSideBySide) {
   EXPECT_NE(md.find("MVS off"), std::string::npos) << md;
   EXPECT_NE(md.find("error_vicon_m.median"), std::string::npos) << md;
   EXPECT_NE(md.find("invalid edges kept by the refinement (%)"), std::string::npos) << md;
+  EXPECT_NE(md.find("MVS labels matching the truth (%)"), std::string::npos) << md;
+  EXPECT_NE(md.find("MVS labels against the truth, by segment"), std::string::npos) << md;
   EXPECT_EQ(RunMkpose("report " + on.string() + " --no-plots --labels a,b", &text), 2);
 }
 

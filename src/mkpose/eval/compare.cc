@@ -59,6 +59,8 @@ const HeadlineFigure kHeadline[] = {
     {"labels.tie_pct", FigureKind::kPercent, Direction::kNone},
     {"labels.fallback_3d_pct", FigureKind::kPercent, Direction::kNone},
     {"labels.unlabelled_pct", FigureKind::kPercent, Direction::kLower},
+    // Against the truth labels (synthetic sequences): the vote's accuracy.
+    {"labels.truth_correct_pct", FigureKind::kPercent, Direction::kHigher},
 };
 
 const char* kClasses[] = {"errors", "counts", "percentages", "timings"};

@@ -51,6 +51,11 @@ struct SubjectRecord {
   int64_t invalid_naive = -1, invalid_refined = -1, valid_naive = -1, valid_refined = -1;
   // MVS labelling statistics; -1 where not computed.
   int64_t label_points = -1, unambiguous = -1, tie = -1, fallback_3d = -1, unlabelled = -1;
+  // MVS labels against the truth labels (mvs/refine.h CompareBlobLabels),
+  // -1 / all zero without truth: points with a truth label, those labelled
+  // with their segment; per segment (index segment - 1).
+  int64_t label_known = -1, label_correct = -1;
+  std::array<int64_t, kNumSegments> segment_known{}, segment_correct{};
 
   SubjectRecord() {
     error_vicon_m.fill(std::numeric_limits<double>::quiet_NaN());

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "mkpose/eval/sweep.h"
+#include "mkpose/geometry/body.h"
 #include "mkpose/util/error.h"
 
 namespace fs = std::filesystem;
@@ -137,6 +138,9 @@ ReportTable Headline(const ResultsFolder& r) {
         Fmt("%.1f", r.Figure("labels.fallback_3d_pct")) + " / " +
             Fmt("%.1f", r.Figure("labels.unlabelled_pct")),
         "-");
+    if (!std::isnan(r.Figure("labels.truth_correct_pct")))
+      row("MVS labels matching the truth (%)",
+          Fmt("%.1f", r.Figure("labels.truth_correct_pct")), "-");
   }
   return t;
 }
@@ -301,11 +305,27 @@ std::string RenderMarkdown(const ReportTable& t) {
   return s.str();
 }
 
+// Per truth segment, the share of its points the vote labelled with it
+// (summary.json labels.truth_correct_by_segment_pct; sequences with truth).
+ReportTable LabelSegmentsTable(const ResultsFolder& r) {
+  ReportTable t;
+  t.title = "MVS labels against the truth, by segment (summary.json)";
+  t.header = {"segment", "labelled with it (%)"};
+  for (int k = 1; k <= kNumSegments; ++k)
+    t.rows.push_back(
+        {SegmentName(k),
+         Fmt("%.1f", r.Figure(std::string("labels.truth_correct_by_segment_pct.") +
+                              SegmentName(k)))});
+  return t;
+}
+
 std::vector<ReportTable> ReportTables(const ResultsFolder& r) {
   std::vector<ReportTable> tables = {Headline(r), Outcomes(r), Joints(r)};
   if (r.has_latency) tables.push_back(Latency(r));
   if (r.has_graph) tables.push_back(GraphTable(r));
   if (r.has_labels) tables.push_back(LabelsTable(r));
+  if (!std::isnan(r.Figure("labels.truth_correct_pct")))
+    tables.push_back(LabelSegmentsTable(r));
   return tables;
 }
 

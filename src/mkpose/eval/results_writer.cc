@@ -99,7 +99,9 @@ ResultsWriter::ResultsWriter(const fs::path& dir, const ResultsHeader& header, b
     graph_ << "frame_set,subject,naive_edges,refined_edges,rejected_a,rejected_b,rejected_c,"
               "contact_removed,invalid_naive,invalid_refined,valid_naive,valid_refined\n";
     labels_ = OpenOut(partial_ / "labels.csv");
-    labels_ << "frame_set,subject,points,unambiguous,tie,fallback_3d,unlabelled\n";
+    labels_
+        << "frame_set,subject,points,unambiguous,tie,fallback_3d,unlabelled,truth_known,"
+           "truth_correct\n";
   }
 }
 
@@ -192,8 +194,20 @@ void ResultsWriter::Add(const FrameRecord& r) {
     }
     if (labels_.is_open() && s.label_points >= 0) {
       labels_ << r.frame_set << ',' << s.subject << ',' << s.label_points << ','
-              << s.unambiguous << ',' << s.tie << ',' << s.fallback_3d << ',' << s.unlabelled
-              << '\n';
+              << s.unambiguous << ',' << s.tie << ',' << s.fallback_3d << ','
+              << s.unlabelled << ',';
+      if (s.label_known >= 0 && s.label_correct >= 0) {
+        labels_ << s.label_known << ',' << s.label_correct;
+        label_known_ += s.label_known;
+        label_correct_ += s.label_correct;
+        for (int k = 0; k < kNumSegments; ++k) {
+          segment_known_[k] += s.segment_known[k];
+          segment_correct_[k] += s.segment_correct[k];
+        }
+      } else {
+        labels_ << ',';
+      }
+      labels_ << '\n';
       label_points_ += s.label_points;
       unambiguous_ += s.unambiguous;
       tie_ += s.tie;
@@ -327,6 +341,20 @@ std::string ResultsWriter::SummaryJson(double wall_seconds) const {
     l.Set("tie_pct", Json::NumberOrNull(Pct(tie_, label_points_)));
     l.Set("fallback_3d_pct", Json::NumberOrNull(Pct(fallback_, label_points_)));
     l.Set("unlabelled_pct", Json::NumberOrNull(Pct(unlabelled_, label_points_)));
+    // Against the truth labels: null without them.
+    if (label_known_ > 0) {
+      l.Set("truth_correct_pct", Json::NumberOrNull(Pct(label_correct_, label_known_)));
+      Json seg = Json::Object();
+      for (int k = 0; k < kNumSegments; ++k)
+        seg.Set(SegmentName(k + 1),
+                segment_known_[k] > 0
+                    ? Json::NumberOrNull(Pct(segment_correct_[k], segment_known_[k]))
+                    : Json());
+      l.Set("truth_correct_by_segment_pct", seg);
+    } else {
+      l.Set("truth_correct_pct", Json());
+      l.Set("truth_correct_by_segment_pct", Json());
+    }
     j.Set("labels", l);
   } else {
     j.Set("labels", Json());
@@ -414,6 +442,12 @@ std::string ResultsWriter::ReportMd(double wall_seconds) const {
     std::snprintf(line, sizeof(line), "| tie MVS labels (%%) | %.1f | ~%.0f |\n", Pct(tie_, label_points_),
                   kPaperTiePct);
     s << line;
+    if (label_known_ > 0) {
+      std::snprintf(line, sizeof(line),
+                    "| MVS labels matching the truth (%%) | %.1f | - |\n",
+                    Pct(label_correct_, label_known_));
+      s << line;
+    }
   }
   if (!header_.mvs_available) {
     s << "\nMulti-view voting is not available for this kind of sequence (" << header_.kind
@@ -422,6 +456,19 @@ std::string ResultsWriter::ReportMd(double wall_seconds) const {
   } else if (!header_.mvs_enabled) {
     s << "\nMulti-view voting was off (`mvs.enabled=false`): the naive graph was used "
          "throughout; no graph or label tables.\n";
+  }
+  if (label_known_ > 0) {
+    // Where the vote goes wrong: a self-contact shows as the touching parts'
+    // low figures (docs/RESULTS.md).
+    s << "\n## MVS labels against the truth, by segment\n\n"
+         "| segment | points (truth) | labelled with it (%) |\n|---|---|---|\n";
+    for (int k = 0; k < kNumSegments; ++k) {
+      if (segment_known_[k] == 0) continue;
+      std::snprintf(line, sizeof(line), "| %s | %lld | %.1f |\n", SegmentName(k + 1),
+                    static_cast<long long>(segment_known_[k]),
+                    Pct(segment_correct_[k], segment_known_[k]));
+      s << line;
+    }
   }
   s << "\n## Per joint (m)\n\n```\n" << TerminalTable() << "```\n";
   s << "\n## Latency per stage (ms)\n\n```\n" << LatencyCsv() << "```\n";

@@ -84,6 +84,9 @@ class ResultsWriter {
           truth_graph_rows_ = 0, rejected_sum_[3] = {0, 0, 0}, contact_removed_sum_ = 0;
   int64_t dropped_points_ = 0;
   int64_t label_points_ = 0, unambiguous_ = 0, tie_ = 0, fallback_ = 0, unlabelled_ = 0;
+  // Against the truth labels (rows that have them).
+  int64_t label_known_ = 0, label_correct_ = 0;
+  std::array<int64_t, kNumSegments> segment_known_{}, segment_correct_{};
 };
 
 }  // namespace mkpose

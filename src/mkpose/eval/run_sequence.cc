@@ -406,6 +406,10 @@ RunSummary RunSequence(const fs::path& sequence, const fs::path& out,
       sr.tie = so.tie;
       sr.fallback_3d = so.fallback_3d;
       sr.unlabelled = so.unlabelled;
+      sr.label_known = so.label_known;
+      sr.label_correct = so.label_correct;
+      sr.segment_known = so.segment_known;
+      sr.segment_correct = so.segment_correct;
       rec.subjects.push_back(std::move(sr));
     }
     writer.Add(rec);

@@ -521,6 +521,13 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
         so.tie = vote.stats.tie;
         so.fallback_3d = vote.stats.fallback_3d;
         so.unlabelled = vote.stats.unlabelled;
+        if (!truth.empty()) {
+          const BlobLabelAgreement a = CompareBlobLabels(mvs_labels, truth);
+          so.label_known = a.total.known;
+          so.label_correct = a.total.correct;
+          so.segment_known = a.known_by_segment;
+          so.segment_correct = a.correct_by_segment;
+        }
       } else {
         // No previous posture yet: the refined graph is the naive one.
         so.refined_edges = so.naive_edges;

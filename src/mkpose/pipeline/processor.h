@@ -65,6 +65,11 @@ struct SubjectOutput {
           rejected_c = -1, contact_removed = -1, invalid_naive = -1, invalid_refined = -1,
           valid_naive = -1, valid_refined = -1;
   int64_t label_points = -1, unambiguous = -1, tie = -1, fallback_3d = -1, unlabelled = -1;
+  // MVS labels against the truth labels (mvs/refine.h CompareBlobLabels),
+  // -1 / all zero without truth: points with a truth label, those labelled
+  // with their segment; per segment (index segment - 1).
+  int64_t label_known = -1, label_correct = -1;
+  std::array<int64_t, kNumSegments> segment_known{}, segment_correct{};
   // Kept only when asked for (views/ dump): the blob, its labels and edges.
   std::vector<Eigen::Vector3f> points;
   std::vector<int> truth_labels, mvs_labels;
