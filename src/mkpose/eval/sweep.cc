@@ -419,7 +419,7 @@ const std::vector<std::string>& SweepFigures() {
       "error_vicon_m.median",   "error_vicon_m.mean",        "error_vicon_m.p90",
       "error_truth_m.median",   "frame_sets_with_posture",   "fps",
       "graph.fewer_edges_pct",  "graph.invalid_refined_pct", "labels.unambiguous_pct",
-      "graph.invalid_kept_pct", "graph.valid_kept_pct"};
+      "graph.invalid_kept_pct", "graph.valid_kept_pct",      "labels.truth_correct_pct"};
   return figures;
 }
 
