@@ -110,7 +110,9 @@ TEST(Mvs, RestingHandIsKeptAtContactOnset) {
 // carried label: ~100-200 non-adjacent wrong labels per frame set after the
 // crossing on seed 1, against ~50 from the capsules alone), and the hands are
 // then lost for the rest of the sequence on most seeds, with or without the
-// MVS.
+// MVS. summary.json's labels.truth_correct_pct puts a figure on the labels:
+// 85-88% of the points right on hand_on_hip, 83-87% on arms_cross (seeds
+// 1-12), 97-98% with truth previous labels (seed 1).
 TEST_P(SelfContact, DISABLED_IssueFiguresRefinedGraphDropsInvalidEdgesAndImprovesExtremities) {
   const SelfContactRuns r = RunBoth(GetParam());
   const Json& g = r.mvs_summary["graph"];
