@@ -457,6 +457,29 @@ TEST(CompareBlobLabels, ComparesSegmentsWithinTheBlobsSubject) {
   EXPECT_EQ(r.known_by_segment[kHead - 1], 0);  // truth 0: not counted
 }
 
+// Contact points are the ends of the naive edges the truth calls invalid: a
+// hand lying on the pelvis (0-1), the rest of the pelvis (2) is not one.
+TEST(CompareContactLabels, CountsTheEndsOfInvalidEdgesOnly) {
+  Graph g;
+  g.num_vertices = 4;
+  g.offsets = {0, 1, 3, 5, 6};
+  g.targets = {1, 0, 2, 1, 3, 2};
+  g.weights = {1, 1, 1, 1, 1, 1};
+  // Truth: hand, pelvis, pelvis, thigh. The vote calls the hand point pelvis
+  // (the other side of the contact) and the touched pelvis point pelvis.
+  const ContactLabelAgreement c = CompareContactLabels(
+      g, {kPelvis, kPelvis, kLHand, kLThigh}, {kLHand, kPelvis, kPelvis, kLThigh});
+  EXPECT_EQ(c.points, 2);
+  EXPECT_EQ(c.correct, 1);
+  EXPECT_EQ(c.incompatible, 1);
+  // A forearm label on the hand point is wrong but adjacent: not incompatible.
+  const ContactLabelAgreement adjacent = CompareContactLabels(
+      g, {kLForearm, kPelvis, 0, 0}, {kLHand, kPelvis, kPelvis, kLThigh});
+  EXPECT_EQ(adjacent.correct, 1);
+  EXPECT_EQ(adjacent.incompatible, 0);
+  EXPECT_THROW(CompareContactLabels(g, {kHead}, {kHead}), std::invalid_argument);
+}
+
 TEST(CompareBlobLabels, NoTruthCountsNothingAndSizesMustMatch) {
   const BlobLabelAgreement r = CompareBlobLabels({kHead, kTorso}, {0, 0});
   EXPECT_EQ(r.total.known, 0);

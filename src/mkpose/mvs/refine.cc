@@ -248,13 +248,10 @@ LabelAgreement CompareLabels(const std::vector<int>& labels,
   return a;
 }
 
-BlobLabelAgreement CompareBlobLabels(const std::vector<int>& labels,
-                                     const std::vector<int>& truth_labels) {
-  if (labels.size() != truth_labels.size())
-    throw std::invalid_argument("CompareBlobLabels: " + std::to_string(labels.size()) +
-                                " labels but " + std::to_string(truth_labels.size()) +
-                                " truth labels");
-  // The blob's subject: the most frequent among the known truth labels.
+namespace {
+// The blob's subject: the most frequent among its points' known truth labels
+// (the lowest index on a tie; 0 when none is known).
+int BlobSubject(const std::vector<int>& truth_labels) {
   std::vector<int64_t> per_subject;
   for (int t : truth_labels) {
     if (t <= 0) continue;
@@ -262,8 +259,18 @@ BlobLabelAgreement CompareBlobLabels(const std::vector<int>& labels,
     if (per_subject.size() <= subject) per_subject.resize(subject + 1, 0);
     ++per_subject[subject];
   }
-  const int blob_subject = static_cast<int>(
-      std::max_element(per_subject.begin(), per_subject.end()) - per_subject.begin());
+  return static_cast<int>(std::max_element(per_subject.begin(), per_subject.end()) -
+                          per_subject.begin());
+}
+}  // namespace
+
+BlobLabelAgreement CompareBlobLabels(const std::vector<int>& labels,
+                                     const std::vector<int>& truth_labels) {
+  if (labels.size() != truth_labels.size())
+    throw std::invalid_argument("CompareBlobLabels: " + std::to_string(labels.size()) +
+                                " labels but " + std::to_string(truth_labels.size()) +
+                                " truth labels");
+  const int blob_subject = BlobSubject(truth_labels);
   BlobLabelAgreement a;
   for (size_t i = 0; i < labels.size(); ++i) {
     const int t = truth_labels[i];
@@ -281,6 +288,39 @@ BlobLabelAgreement CompareBlobLabels(const std::vector<int>& labels,
       ++a.total.wrong;
     }
     if (!own) ++a.other;
+  }
+  return a;
+}
+
+ContactLabelAgreement CompareContactLabels(const Graph& naive,
+                                           const std::vector<int>& labels,
+                                           const std::vector<int>& truth_labels) {
+  const size_t n = static_cast<size_t>(naive.num_vertices);
+  if (labels.size() != n || truth_labels.size() != n)
+    throw std::invalid_argument("CompareContactLabels: " + std::to_string(labels.size()) +
+                                " labels and " + std::to_string(truth_labels.size()) +
+                                " truth labels for " + std::to_string(n) + " vertices");
+  std::vector<uint8_t> contact(n, 0);
+  for (size_t v = 0; v < n; ++v)
+    for (int e = naive.offsets[v]; e < naive.offsets[v + 1]; ++e) {
+      const size_t t = static_cast<size_t>(naive.targets[e]);
+      if (truth_labels[v] != 0 && truth_labels[t] != 0 &&
+          EdgeInvalid(truth_labels[v], truth_labels[t]))
+        contact[v] = contact[t] = 1;
+    }
+  const int blob_subject = BlobSubject(truth_labels);
+  ContactLabelAgreement a;
+  for (size_t i = 0; i < n; ++i) {
+    if (!contact[i]) continue;
+    ++a.points;
+    const int t = truth_labels[i];
+    const bool own = t / 16 == blob_subject;
+    const int segment = t % 16;
+    if (labels[i] == 0) continue;
+    if (own && labels[i] % 16 == segment)
+      ++a.correct;
+    else if (!own || EdgeInvalid(labels[i] % 16, segment))
+      ++a.incompatible;
   }
   return a;
 }

@@ -135,4 +135,19 @@ struct BlobLabelAgreement {
 BlobLabelAgreement CompareBlobLabels(const std::vector<int>& labels,
                                      const std::vector<int>& truth_labels);
 
+// The same at the self-contacts, where issue 6 is decided: over the contact
+// points only, the vertices with an edge of `naive` that the truth calls
+// invalid (CountEdgeValidity). `incompatible`: the points there whose MVS
+// label is neither their truth segment nor an adjacent one (or that belong to
+// another subject than the blob's): the labels that let rule a pass an
+// invalid edge or cut a valid one.
+struct ContactLabelAgreement {
+  int64_t points = 0;  // contact points
+  int64_t correct = 0;
+  int64_t incompatible = 0;
+};
+ContactLabelAgreement CompareContactLabels(const Graph& naive,
+                                           const std::vector<int>& labels,
+                                           const std::vector<int>& truth_labels);
+
 }  // namespace mkpose
