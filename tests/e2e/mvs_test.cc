@@ -165,6 +165,18 @@ TEST_P(SelfContact, GivenTruePreviousLabelsTheVoteCutsMostInvalidEdges) {
   }
   ASSERT_GT(known, 0);
   EXPECT_NEAR(100 * correct / known, l["truth_correct_pct"].AsNumber(), 0.01);
+  // At the contacts (the ends of the naive graph's invalid edges), where the
+  // issue is decided, eight points in ten keep their segment and at most one
+  // in ten gets one of the other side's (seed 1: 89-91% and 6-7%; with the
+  // fitted posture's labels 69% / 12% on hand_on_hip, 43% / 35% on arms_cross).
+  EXPECT_GT(l["truth_contact_points"].AsNumber(), 0);
+  EXPECT_GE(l["truth_contact_correct_pct"].AsNumber(), 80.0);
+  EXPECT_LE(l["truth_contact_incompatible_pct"].AsNumber(), 10.0);
+  const int contact_col = Column(rows[0], "contact_points");
+  ASSERT_GE(contact_col, 0);
+  double contacts = 0;
+  for (size_t r = 1; r < rows.size(); ++r) contacts += std::stod(rows[r][contact_col]);
+  EXPECT_EQ(contacts, l["truth_contact_points"].AsNumber());
   // With that graph the tracker keeps both hands through the contact. On
   // arms_cross AGEX puts two extrema on one hand where the fingertips cross;
   // without posture.min_hand_separation_m the other hand's label takes one and
@@ -228,6 +240,7 @@ TEST(Mvs, TruthSourceWithoutTruthLabelsIsAnOptionError) {
   ASSERT_TRUE(labels.is_object());
   EXPECT_TRUE(labels["truth_correct_pct"].is_null());
   EXPECT_TRUE(labels["truth_correct_by_segment_pct"].is_null());
+  EXPECT_TRUE(labels["truth_contact_correct_pct"].is_null());
   const auto rows = ReadCsv(out / "labels.csv");
   ASSERT_GT(rows.size(), 1u);
   const int known_col = Column(rows[0], "truth_known");

@@ -61,6 +61,8 @@ const HeadlineFigure kHeadline[] = {
     {"labels.unlabelled_pct", FigureKind::kPercent, Direction::kLower},
     // Against the truth labels (synthetic sequences): the vote's accuracy.
     {"labels.truth_correct_pct", FigureKind::kPercent, Direction::kHigher},
+    {"labels.truth_contact_correct_pct", FigureKind::kPercent, Direction::kHigher},
+    {"labels.truth_contact_incompatible_pct", FigureKind::kPercent, Direction::kLower},
 };
 
 const char* kClasses[] = {"errors", "counts", "percentages", "timings"};

@@ -141,6 +141,11 @@ ReportTable Headline(const ResultsFolder& r) {
     if (!std::isnan(r.Figure("labels.truth_correct_pct")))
       row("MVS labels matching the truth (%)",
           Fmt("%.1f", r.Figure("labels.truth_correct_pct")), "-");
+    if (!std::isnan(r.Figure("labels.truth_contact_correct_pct")))
+      row("at the self-contacts: right / non-adjacent segment (%)",
+          Fmt("%.1f", r.Figure("labels.truth_contact_correct_pct")) + " / " +
+              Fmt("%.1f", r.Figure("labels.truth_contact_incompatible_pct")),
+          "-");
   }
   return t;
 }

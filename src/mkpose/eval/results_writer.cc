@@ -101,7 +101,7 @@ ResultsWriter::ResultsWriter(const fs::path& dir, const ResultsHeader& header, b
     labels_ = OpenOut(partial_ / "labels.csv");
     labels_
         << "frame_set,subject,points,unambiguous,tie,fallback_3d,unlabelled,truth_known,"
-           "truth_correct\n";
+           "truth_correct,contact_points,contact_correct,contact_incompatible\n";
   }
 }
 
@@ -197,7 +197,11 @@ void ResultsWriter::Add(const FrameRecord& r) {
               << s.unambiguous << ',' << s.tie << ',' << s.fallback_3d << ','
               << s.unlabelled << ',';
       if (s.label_known >= 0 && s.label_correct >= 0) {
-        labels_ << s.label_known << ',' << s.label_correct;
+        labels_ << s.label_known << ',' << s.label_correct << ',' << s.contact_points
+                << ',' << s.contact_correct << ',' << s.contact_incompatible;
+        contact_points_ += std::max<int64_t>(0, s.contact_points);
+        contact_correct_ += std::max<int64_t>(0, s.contact_correct);
+        contact_incompatible_ += std::max<int64_t>(0, s.contact_incompatible);
         label_known_ += s.label_known;
         label_correct_ += s.label_correct;
         for (int k = 0; k < kNumSegments; ++k) {
@@ -205,7 +209,7 @@ void ResultsWriter::Add(const FrameRecord& r) {
           segment_correct_[k] += s.segment_correct[k];
         }
       } else {
-        labels_ << ',';
+        labels_ << ",,,,";
       }
       labels_ << '\n';
       label_points_ += s.label_points;
@@ -351,9 +355,18 @@ std::string ResultsWriter::SummaryJson(double wall_seconds) const {
                     ? Json::NumberOrNull(Pct(segment_correct_[k], segment_known_[k]))
                     : Json());
       l.Set("truth_correct_by_segment_pct", seg);
+      // At the self-contacts (points with an edge the truth calls invalid).
+      l.Set("truth_contact_points", static_cast<double>(contact_points_));
+      l.Set("truth_contact_correct_pct",
+            Json::NumberOrNull(Pct(contact_correct_, contact_points_)));
+      l.Set("truth_contact_incompatible_pct",
+            Json::NumberOrNull(Pct(contact_incompatible_, contact_points_)));
     } else {
       l.Set("truth_correct_pct", Json());
       l.Set("truth_correct_by_segment_pct", Json());
+      l.Set("truth_contact_points", Json());
+      l.Set("truth_contact_correct_pct", Json());
+      l.Set("truth_contact_incompatible_pct", Json());
     }
     j.Set("labels", l);
   } else {
@@ -447,6 +460,14 @@ std::string ResultsWriter::ReportMd(double wall_seconds) const {
                     "| MVS labels matching the truth (%%) | %.1f | - |\n",
                     Pct(label_correct_, label_known_));
       s << line;
+      if (contact_points_ > 0) {
+        std::snprintf(
+            line, sizeof(line),
+            "| at the contacts: right / non-adjacent segment (%%) | %.1f / %.1f | - |\n",
+            Pct(contact_correct_, contact_points_),
+            Pct(contact_incompatible_, contact_points_));
+        s << line;
+      }
     }
   }
   if (!header_.mvs_available) {

@@ -86,6 +86,7 @@ class ResultsWriter {
   int64_t label_points_ = 0, unambiguous_ = 0, tie_ = 0, fallback_ = 0, unlabelled_ = 0;
   // Against the truth labels (rows that have them).
   int64_t label_known_ = 0, label_correct_ = 0;
+  int64_t contact_points_ = 0, contact_correct_ = 0, contact_incompatible_ = 0;
   std::array<int64_t, kNumSegments> segment_known_{}, segment_correct_{};
 };
 

@@ -410,6 +410,9 @@ RunSummary RunSequence(const fs::path& sequence, const fs::path& out,
       sr.label_correct = so.label_correct;
       sr.segment_known = so.segment_known;
       sr.segment_correct = so.segment_correct;
+      sr.contact_points = so.contact_points;
+      sr.contact_correct = so.contact_correct;
+      sr.contact_incompatible = so.contact_incompatible;
       rec.subjects.push_back(std::move(sr));
     }
     writer.Add(rec);

@@ -527,6 +527,10 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
           so.label_correct = a.total.correct;
           so.segment_known = a.known_by_segment;
           so.segment_correct = a.correct_by_segment;
+          const ContactLabelAgreement c = CompareContactLabels(naive, mvs_labels, truth);
+          so.contact_points = c.points;
+          so.contact_correct = c.correct;
+          so.contact_incompatible = c.incompatible;
         }
       } else {
         // No previous posture yet: the refined graph is the naive one.
