@@ -459,7 +459,7 @@ TEST(CompareBlobLabels, ComparesSegmentsWithinTheBlobsSubject) {
 
 // Contact points are the ends of the naive edges the truth calls invalid: a
 // hand lying on the pelvis (0-1), the rest of the pelvis (2) is not one.
-TEST(CompareContactLabels, CountsTheEndsOfInvalidEdgesOnly) {
+TEST(CompareBlobLabels, ContactsAreTheEndsOfInvalidEdgesOnly) {
   Graph g;
   g.num_vertices = 4;
   g.offsets = {0, 1, 3, 5, 6};
@@ -467,17 +467,22 @@ TEST(CompareContactLabels, CountsTheEndsOfInvalidEdgesOnly) {
   g.weights = {1, 1, 1, 1, 1, 1};
   // Truth: hand, pelvis, pelvis, thigh. The vote calls the hand point pelvis
   // (the other side of the contact) and the touched pelvis point pelvis.
-  const ContactLabelAgreement c = CompareContactLabels(
-      g, {kPelvis, kPelvis, kLHand, kLThigh}, {kLHand, kPelvis, kPelvis, kLThigh});
-  EXPECT_EQ(c.points, 2);
-  EXPECT_EQ(c.correct, 1);
-  EXPECT_EQ(c.incompatible, 1);
+  const BlobLabelAgreement c = CompareBlobLabels({kPelvis, kPelvis, kLHand, kLThigh},
+                                                 {kLHand, kPelvis, kPelvis, kLThigh}, &g);
+  EXPECT_EQ(c.contact_points, 2);
+  EXPECT_EQ(c.contact_correct, 1);
+  EXPECT_EQ(c.contact_incompatible, 1);
   // A forearm label on the hand point is wrong but adjacent: not incompatible.
-  const ContactLabelAgreement adjacent = CompareContactLabels(
-      g, {kLForearm, kPelvis, 0, 0}, {kLHand, kPelvis, kPelvis, kLThigh});
-  EXPECT_EQ(adjacent.correct, 1);
-  EXPECT_EQ(adjacent.incompatible, 0);
-  EXPECT_THROW(CompareContactLabels(g, {kHead}, {kHead}), std::invalid_argument);
+  const BlobLabelAgreement adjacent = CompareBlobLabels(
+      {kLForearm, kPelvis, 0, 0}, {kLHand, kPelvis, kPelvis, kLThigh}, &g);
+  EXPECT_EQ(adjacent.contact_correct, 1);
+  EXPECT_EQ(adjacent.contact_incompatible, 0);
+  // Without the graph there are no contact points.
+  EXPECT_EQ(CompareBlobLabels({kPelvis, kPelvis, kLHand, kLThigh},
+                              {kLHand, kPelvis, kPelvis, kLThigh})
+                .contact_points,
+            0);
+  EXPECT_THROW(CompareBlobLabels({kHead}, {kHead}, &g), std::invalid_argument);
 }
 
 TEST(CompareBlobLabels, NoTruthCountsNothingAndSizesMustMatch) {

@@ -142,7 +142,7 @@ ReportTable Headline(const ResultsFolder& r) {
       row("MVS labels matching the truth (%)",
           Fmt("%.1f", r.Figure("labels.truth_correct_pct")), "-");
     if (!std::isnan(r.Figure("labels.truth_contact_correct_pct")))
-      row("at the self-contacts: right / non-adjacent segment (%)",
+      row("at the contacts: right / non-adjacent segment (%)",
           Fmt("%.1f", r.Figure("labels.truth_contact_correct_pct")) + " / " +
               Fmt("%.1f", r.Figure("labels.truth_contact_incompatible_pct")),
           "-");

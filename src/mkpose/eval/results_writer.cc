@@ -199,9 +199,9 @@ void ResultsWriter::Add(const FrameRecord& r) {
       if (s.label_known >= 0 && s.label_correct >= 0) {
         labels_ << s.label_known << ',' << s.label_correct << ',' << s.contact_points
                 << ',' << s.contact_correct << ',' << s.contact_incompatible;
-        contact_points_ += std::max<int64_t>(0, s.contact_points);
-        contact_correct_ += std::max<int64_t>(0, s.contact_correct);
-        contact_incompatible_ += std::max<int64_t>(0, s.contact_incompatible);
+        contact_points_ += s.contact_points;
+        contact_correct_ += s.contact_correct;
+        contact_incompatible_ += s.contact_incompatible;
         label_known_ += s.label_known;
         label_correct_ += s.label_correct;
         for (int k = 0; k < kNumSegments; ++k) {

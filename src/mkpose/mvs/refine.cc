@@ -265,62 +265,46 @@ int BlobSubject(const std::vector<int>& truth_labels) {
 }  // namespace
 
 BlobLabelAgreement CompareBlobLabels(const std::vector<int>& labels,
-                                     const std::vector<int>& truth_labels) {
-  if (labels.size() != truth_labels.size())
-    throw std::invalid_argument("CompareBlobLabels: " + std::to_string(labels.size()) +
-                                " labels but " + std::to_string(truth_labels.size()) +
-                                " truth labels");
+                                     const std::vector<int>& truth_labels,
+                                     const Graph* naive) {
+  const size_t n = labels.size();
+  if (truth_labels.size() != n ||
+      (naive != nullptr && static_cast<size_t>(naive->num_vertices) != n))
+    throw std::invalid_argument(
+        "CompareBlobLabels: " + std::to_string(n) + " labels but " +
+        std::to_string(truth_labels.size()) + " truth labels" +
+        (naive != nullptr ? " and " + std::to_string(naive->num_vertices) + " vertices"
+                          : std::string()));
+  std::vector<uint8_t> contact(naive != nullptr ? n : 0, 0);
+  if (naive != nullptr)
+    for (size_t v = 0; v < n; ++v)
+      for (int e = naive->offsets[v]; e < naive->offsets[v + 1]; ++e) {
+        const size_t t = static_cast<size_t>(naive->targets[e]);
+        if (EdgeInvalid(truth_labels[v], truth_labels[t])) contact[v] = contact[t] = 1;
+      }
   const int blob_subject = BlobSubject(truth_labels);
   BlobLabelAgreement a;
-  for (size_t i = 0; i < labels.size(); ++i) {
+  for (size_t i = 0; i < n; ++i) {
     const int t = truth_labels[i];
     if (t <= 0) continue;
     ++a.total.known;
     const int segment = t % 16;
     const bool own = t / 16 == blob_subject && segment >= 1 && segment <= kNumSegments;
+    const bool at_contact = !contact.empty() && contact[i];
     if (own) ++a.known_by_segment[segment - 1];
+    if (!own) ++a.other;
+    if (at_contact) ++a.contact_points;
     if (labels[i] == 0) {
       ++a.total.unlabelled;
     } else if (own && labels[i] % 16 == segment) {
       ++a.total.correct;
       ++a.correct_by_segment[segment - 1];
+      if (at_contact) ++a.contact_correct;
     } else {
       ++a.total.wrong;
+      if (at_contact && (!own || EdgeInvalid(labels[i] % 16, segment)))
+        ++a.contact_incompatible;
     }
-    if (!own) ++a.other;
-  }
-  return a;
-}
-
-ContactLabelAgreement CompareContactLabels(const Graph& naive,
-                                           const std::vector<int>& labels,
-                                           const std::vector<int>& truth_labels) {
-  const size_t n = static_cast<size_t>(naive.num_vertices);
-  if (labels.size() != n || truth_labels.size() != n)
-    throw std::invalid_argument("CompareContactLabels: " + std::to_string(labels.size()) +
-                                " labels and " + std::to_string(truth_labels.size()) +
-                                " truth labels for " + std::to_string(n) + " vertices");
-  std::vector<uint8_t> contact(n, 0);
-  for (size_t v = 0; v < n; ++v)
-    for (int e = naive.offsets[v]; e < naive.offsets[v + 1]; ++e) {
-      const size_t t = static_cast<size_t>(naive.targets[e]);
-      if (truth_labels[v] != 0 && truth_labels[t] != 0 &&
-          EdgeInvalid(truth_labels[v], truth_labels[t]))
-        contact[v] = contact[t] = 1;
-    }
-  const int blob_subject = BlobSubject(truth_labels);
-  ContactLabelAgreement a;
-  for (size_t i = 0; i < n; ++i) {
-    if (!contact[i]) continue;
-    ++a.points;
-    const int t = truth_labels[i];
-    const bool own = t / 16 == blob_subject;
-    const int segment = t % 16;
-    if (labels[i] == 0) continue;
-    if (own && labels[i] % 16 == segment)
-      ++a.correct;
-    else if (!own || EdgeInvalid(labels[i] % 16, segment))
-      ++a.incompatible;
   }
   return a;
 }

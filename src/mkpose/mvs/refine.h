@@ -126,28 +126,21 @@ LabelAgreement CompareLabels(const std::vector<int>& labels,
 // subject is correct when its MVS segment is its truth segment; a point of
 // another subject is wrong whatever its label (and is counted in `other`, not
 // per segment). Per segment: index segment - 1, over the blob subject's points.
+// With `naive`, the same at the self-contacts, where issue 6 is decided: over
+// the contact points, the vertices with an edge of `naive` that the truth
+// calls invalid (CountEdgeValidity). `contact_incompatible`: the points there
+// whose MVS label is neither their truth segment nor an adjacent one (or that
+// belong to another subject than the blob's): the labels that let rule a pass
+// an invalid edge or cut a valid one.
 struct BlobLabelAgreement {
   LabelAgreement total;
   int64_t other = 0;  // known points of another subject
   std::array<int64_t, kNumSegments> known_by_segment{};
   std::array<int64_t, kNumSegments> correct_by_segment{};
+  int64_t contact_points = 0, contact_correct = 0, contact_incompatible = 0;
 };
 BlobLabelAgreement CompareBlobLabels(const std::vector<int>& labels,
-                                     const std::vector<int>& truth_labels);
-
-// The same at the self-contacts, where issue 6 is decided: over the contact
-// points only, the vertices with an edge of `naive` that the truth calls
-// invalid (CountEdgeValidity). `incompatible`: the points there whose MVS
-// label is neither their truth segment nor an adjacent one (or that belong to
-// another subject than the blob's): the labels that let rule a pass an
-// invalid edge or cut a valid one.
-struct ContactLabelAgreement {
-  int64_t points = 0;  // contact points
-  int64_t correct = 0;
-  int64_t incompatible = 0;
-};
-ContactLabelAgreement CompareContactLabels(const Graph& naive,
-                                           const std::vector<int>& labels,
-                                           const std::vector<int>& truth_labels);
+                                     const std::vector<int>& truth_labels,
+                                     const Graph* naive = nullptr);
 
 }  // namespace mkpose

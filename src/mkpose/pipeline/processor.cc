@@ -522,15 +522,14 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
         so.fallback_3d = vote.stats.fallback_3d;
         so.unlabelled = vote.stats.unlabelled;
         if (!truth.empty()) {
-          const BlobLabelAgreement a = CompareBlobLabels(mvs_labels, truth);
+          const BlobLabelAgreement a = CompareBlobLabels(mvs_labels, truth, &naive);
           so.label_known = a.total.known;
           so.label_correct = a.total.correct;
           so.segment_known = a.known_by_segment;
           so.segment_correct = a.correct_by_segment;
-          const ContactLabelAgreement c = CompareContactLabels(naive, mvs_labels, truth);
-          so.contact_points = c.points;
-          so.contact_correct = c.correct;
-          so.contact_incompatible = c.incompatible;
+          so.contact_points = a.contact_points;
+          so.contact_correct = a.contact_correct;
+          so.contact_incompatible = a.contact_incompatible;
         }
       } else {
         // No previous posture yet: the refined graph is the naive one.

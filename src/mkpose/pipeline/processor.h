@@ -69,7 +69,8 @@ struct SubjectOutput {
   // -1 / all zero without truth: points with a truth label, those labelled
   // with their segment; per segment (index segment - 1).
   int64_t label_known = -1, label_correct = -1;
-  // The same over the contact points (CompareContactLabels), -1 without truth.
+  // The same over the contact points (CompareBlobLabels with the naive graph),
+  // -1 without truth.
   int64_t contact_points = -1, contact_correct = -1, contact_incompatible = -1;
   std::array<int64_t, kNumSegments> segment_known{}, segment_correct{};
   // Kept only when asked for (views/ dump): the blob, its labels and edges.
