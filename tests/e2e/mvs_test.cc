@@ -37,6 +37,7 @@ double ExtremityMedian(const fs::path& run) {
 class SelfContact : public ::testing::TestWithParam<const char*> {};
 
 struct SelfContactRuns {
+  fs::path mvs;
   Json mvs_summary;
   double mvs_extremities, naive_extremities;
 };
@@ -46,7 +47,8 @@ SelfContactRuns RunBoth(const std::string& scenario) {
   const fs::path mvs = RunPipeline(seq, scenario + "_mvs");
   const fs::path naive = RunPipeline(seq, scenario + "_naive", {"mvs.enabled=false"});
   EXPECT_TRUE(ReadJsonFile(naive / "summary.json")["graph"].is_null());
-  return {ReadJsonFile(mvs / "summary.json"), ExtremityMedian(mvs), ExtremityMedian(naive)};
+  return {mvs, ReadJsonFile(mvs / "summary.json"), ExtremityMedian(mvs),
+          ExtremityMedian(naive)};
 }
 
 // What holds today, as a regression guard: the refined graph keeps the valid
@@ -64,6 +66,29 @@ TEST_P(SelfContact, RefinedGraphKeepsValidEdgesAndCutsSomeInvalidOnes) {
             std::string(GetParam()) == "hand_on_hip" ? 35.0 : 60.0);
   EXPECT_GT(g["contact_removed_pct"].AsNumber(), 0.0);
   EXPECT_LT(r.mvs_extremities, r.naive_extremities + 0.005);
+  // The labels the vote started from are scored too. The previous blob of a
+  // frame set is the blob the one before it voted on: each labels.csv row's
+  // previous_truth_known is the row before's truth_known (one subject, frame
+  // sets in a row), so the columns cannot be some other blob's.
+  const Json& l = r.mvs_summary["labels"];
+  ASSERT_TRUE(l.is_object());
+  ASSERT_TRUE(l["truth_previous_correct_pct"].is_number());
+  ASSERT_TRUE(l["truth_previous_contact_correct_pct"].is_number());
+  // The posture's capsules with the carried votes label most of the blob
+  // right (seeds 1-6: 84-87%), far from all of it at the contacts (46-61%).
+  EXPECT_GE(l["truth_previous_correct_pct"].AsNumber(), 75.0);
+  EXPECT_LT(l["truth_previous_correct_pct"].AsNumber(), 100.0);
+  const auto rows = ReadCsv(r.mvs / "labels.csv");
+  const int frame = Column(rows[0], "frame_set"), known = Column(rows[0], "truth_known"),
+            previous = Column(rows[0], "previous_truth_known");
+  ASSERT_GE(previous, 0);
+  int chained = 0;
+  for (size_t k = 2; k < rows.size(); ++k)
+    if (std::stoi(rows[k][frame]) == std::stoi(rows[k - 1][frame]) + 1) {
+      EXPECT_EQ(rows[k][previous], rows[k - 1][known]) << "frame set " << rows[k][frame];
+      ++chained;
+    }
+  EXPECT_GT(chained, 50);
 }
 
 double TruthP90(const fs::path& run, const std::string& joint) {
@@ -177,6 +202,11 @@ TEST_P(SelfContact, GivenTruePreviousLabelsTheVoteCutsMostInvalidEdges) {
   double contacts = 0;
   for (size_t r = 1; r < rows.size(); ++r) contacts += std::stod(rows[r][contact_col]);
   EXPECT_EQ(contacts, l["truth_contact_points"].AsNumber());
+  // The previous labels are the truth here: all right, at the contacts too,
+  // so every error in the figures above is the vote's.
+  EXPECT_EQ(l["truth_previous_correct_pct"].AsNumber(), 100.0);
+  EXPECT_EQ(l["truth_previous_contact_correct_pct"].AsNumber(), 100.0);
+  EXPECT_EQ(l["truth_previous_contact_incompatible_pct"].AsNumber(), 0.0);
   // With that graph the tracker keeps both hands through the contact. On
   // arms_cross AGEX puts two extrema on one hand where the fingertips cross;
   // without posture.min_hand_separation_m the other hand's label takes one and
@@ -241,11 +271,18 @@ TEST(Mvs, TruthSourceWithoutTruthLabelsIsAnOptionError) {
   EXPECT_TRUE(labels["truth_correct_pct"].is_null());
   EXPECT_TRUE(labels["truth_correct_by_segment_pct"].is_null());
   EXPECT_TRUE(labels["truth_contact_correct_pct"].is_null());
+  EXPECT_TRUE(labels["truth_previous_correct_pct"].is_null());
+  EXPECT_TRUE(labels["truth_previous_contact_correct_pct"].is_null());
   const auto rows = ReadCsv(out / "labels.csv");
   ASSERT_GT(rows.size(), 1u);
-  const int known_col = Column(rows[0], "truth_known");
+  const int known_col = Column(rows[0], "truth_known"),
+            previous_col = Column(rows[0], "previous_truth_known");
   ASSERT_GE(known_col, 0);
-  for (size_t r = 1; r < rows.size(); ++r) EXPECT_EQ(rows[r][known_col], "") << r;
+  ASSERT_GE(previous_col, 0);
+  for (size_t r = 1; r < rows.size(); ++r) {
+    EXPECT_EQ(rows[r][known_col], "") << r;
+    EXPECT_EQ(rows[r][previous_col], "") << r;
+  }
 }
 
 TEST(Mvs, ReportShowsBothRunsSideBySide) {
@@ -262,6 +299,10 @@ TEST(Mvs, ReportShowsBothRunsSideBySide) {
       << run_md;
   EXPECT_NE(run_md.find("## MVS labels against the truth, by segment"), std::string::npos)
       << run_md;
+  EXPECT_NE(
+      run_md.find("| previous blob's labels matching the truth, before the vote (%) |"),
+      std::string::npos)
+      << run_md;
   std::string text;
   ASSERT_EQ(RunMkpose("report " + on.string() + " --no-plots --beside " + off.string() +
                           " --labels 'MVS on,MVS off'", &text), 0) << text;
@@ -272,6 +313,9 @@ TEST(Mvs, ReportShowsBothRunsSideBySide) {
   EXPECT_NE(md.find("invalid edges kept by the refinement (%)"), std::string::npos) << md;
   EXPECT_NE(md.find("MVS labels matching the truth (%)"), std::string::npos) << md;
   EXPECT_NE(md.find("MVS labels against the truth, by segment"), std::string::npos) << md;
+  EXPECT_NE(md.find("previous blob's labels matching the truth, before the vote (%)"),
+            std::string::npos)
+      << md;
   EXPECT_EQ(RunMkpose("report " + on.string() + " --no-plots --labels a,b", &text), 2);
 }
 

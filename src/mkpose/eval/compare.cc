@@ -63,6 +63,13 @@ const HeadlineFigure kHeadline[] = {
     {"labels.truth_correct_pct", FigureKind::kPercent, Direction::kHigher},
     {"labels.truth_contact_correct_pct", FigureKind::kPercent, Direction::kHigher},
     {"labels.truth_contact_incompatible_pct", FigureKind::kPercent, Direction::kLower},
+    // The previous blob's labels the vote started from: where label errors
+    // begin (the previous posture's capsules) rather than where they spread.
+    {"labels.truth_previous_correct_pct", FigureKind::kPercent, Direction::kHigher},
+    {"labels.truth_previous_contact_correct_pct", FigureKind::kPercent,
+     Direction::kHigher},
+    {"labels.truth_previous_contact_incompatible_pct", FigureKind::kPercent,
+     Direction::kLower},
 };
 
 const char* kClasses[] = {"errors", "counts", "percentages", "timings"};

@@ -59,6 +59,10 @@ struct SubjectRecord {
   // -1 without truth.
   int64_t contact_points = -1, contact_correct = -1, contact_incompatible = -1;
   std::array<int64_t, kNumSegments> segment_known{}, segment_correct{};
+  // The previous blob's labels (before the vote) against its truth, overall
+  // and at its contacts; -1 without truth or previous posture.
+  int64_t previous_known = -1, previous_correct = -1, previous_contact_points = -1,
+          previous_contact_correct = -1, previous_contact_incompatible = -1;
 
   SubjectRecord() {
     error_vicon_m.fill(std::numeric_limits<double>::quiet_NaN());

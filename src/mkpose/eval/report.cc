@@ -146,6 +146,14 @@ ReportTable Headline(const ResultsFolder& r) {
           Fmt("%.1f", r.Figure("labels.truth_contact_correct_pct")) + " / " +
               Fmt("%.1f", r.Figure("labels.truth_contact_incompatible_pct")),
           "-");
+    if (!std::isnan(r.Figure("labels.truth_previous_correct_pct")))
+      row("previous blob's labels matching the truth, before the vote (%)",
+          Fmt("%.1f", r.Figure("labels.truth_previous_correct_pct")), "-");
+    if (!std::isnan(r.Figure("labels.truth_previous_contact_correct_pct")))
+      row("at its contacts: right / non-adjacent segment (%)",
+          Fmt("%.1f", r.Figure("labels.truth_previous_contact_correct_pct")) + " / " +
+              Fmt("%.1f", r.Figure("labels.truth_previous_contact_incompatible_pct")),
+          "-");
   }
   return t;
 }

@@ -101,7 +101,9 @@ ResultsWriter::ResultsWriter(const fs::path& dir, const ResultsHeader& header, b
     labels_ = OpenOut(partial_ / "labels.csv");
     labels_
         << "frame_set,subject,points,unambiguous,tie,fallback_3d,unlabelled,truth_known,"
-           "truth_correct,contact_points,contact_correct,contact_incompatible\n";
+           "truth_correct,contact_points,contact_correct,contact_incompatible,"
+           "previous_truth_known,previous_truth_correct,previous_contact_points,"
+           "previous_contact_correct,previous_contact_incompatible\n";
   }
 }
 
@@ -210,6 +212,19 @@ void ResultsWriter::Add(const FrameRecord& r) {
         }
       } else {
         labels_ << ",,,,";
+      }
+      // The previous blob's labels (empty without truth or previous posture).
+      if (s.previous_known >= 0 && s.previous_correct >= 0) {
+        labels_ << ',' << s.previous_known << ',' << s.previous_correct << ','
+                << s.previous_contact_points << ',' << s.previous_contact_correct << ','
+                << s.previous_contact_incompatible;
+        previous_known_ += s.previous_known;
+        previous_correct_ += s.previous_correct;
+        previous_contact_points_ += s.previous_contact_points;
+        previous_contact_correct_ += s.previous_contact_correct;
+        previous_contact_incompatible_ += s.previous_contact_incompatible;
+      } else {
+        labels_ << ",,,,,";
       }
       labels_ << '\n';
       label_points_ += s.label_points;
@@ -368,6 +383,19 @@ std::string ResultsWriter::SummaryJson(double wall_seconds) const {
       l.Set("truth_contact_correct_pct", Json());
       l.Set("truth_contact_incompatible_pct", Json());
     }
+    // The previous blob's labels the vote started from, against its truth.
+    const bool previous = previous_known_ > 0;
+    l.Set(
+        "truth_previous_correct_pct",
+        previous ? Json::NumberOrNull(Pct(previous_correct_, previous_known_)) : Json());
+    l.Set("truth_previous_contact_correct_pct",
+          previous ? Json::NumberOrNull(
+                         Pct(previous_contact_correct_, previous_contact_points_))
+                   : Json());
+    l.Set("truth_previous_contact_incompatible_pct",
+          previous ? Json::NumberOrNull(
+                         Pct(previous_contact_incompatible_, previous_contact_points_))
+                   : Json());
     j.Set("labels", l);
   } else {
     j.Set("labels", Json());
@@ -466,6 +494,21 @@ std::string ResultsWriter::ReportMd(double wall_seconds) const {
             "| at the contacts: right / non-adjacent segment (%%) | %.1f / %.1f | - |\n",
             Pct(contact_correct_, contact_points_),
             Pct(contact_incompatible_, contact_points_));
+        s << line;
+      }
+    }
+    if (previous_known_ > 0) {
+      std::snprintf(line, sizeof(line),
+                    "| previous blob's labels matching the truth, before the vote (%%) | "
+                    "%.1f | - |\n",
+                    Pct(previous_correct_, previous_known_));
+      s << line;
+      if (previous_contact_points_ > 0) {
+        std::snprintf(
+            line, sizeof(line),
+            "| at its contacts: right / non-adjacent segment (%%) | %.1f / %.1f | - |\n",
+            Pct(previous_contact_correct_, previous_contact_points_),
+            Pct(previous_contact_incompatible_, previous_contact_points_));
         s << line;
       }
     }

@@ -87,6 +87,9 @@ class ResultsWriter {
   // Against the truth labels (rows that have them).
   int64_t label_known_ = 0, label_correct_ = 0;
   int64_t contact_points_ = 0, contact_correct_ = 0, contact_incompatible_ = 0;
+  // The previous blob's labels before the vote (rows that have them).
+  int64_t previous_known_ = 0, previous_correct_ = 0, previous_contact_points_ = 0,
+          previous_contact_correct_ = 0, previous_contact_incompatible_ = 0;
   std::array<int64_t, kNumSegments> segment_known_{}, segment_correct_{};
 };
 

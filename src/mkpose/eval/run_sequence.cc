@@ -413,6 +413,11 @@ RunSummary RunSequence(const fs::path& sequence, const fs::path& out,
       sr.contact_points = so.contact_points;
       sr.contact_correct = so.contact_correct;
       sr.contact_incompatible = so.contact_incompatible;
+      sr.previous_known = so.previous_known;
+      sr.previous_correct = so.previous_correct;
+      sr.previous_contact_points = so.previous_contact_points;
+      sr.previous_contact_correct = so.previous_contact_correct;
+      sr.previous_contact_incompatible = so.previous_contact_incompatible;
       rec.subjects.push_back(std::move(sr));
     }
     writer.Add(rec);

@@ -142,8 +142,10 @@ struct FrameProcessor::Impl {
     // The MVS's projections of these points into each camera then (empty: no
     // vote), reused by the next vote: the same points in the same cameras.
     std::vector<CameraProjections> projections;
-    // Their truth labels (mvs.label.previous_source = truth only).
+    // Their truth labels and naive graph (sequences with truth labels): the
+    // labels given to these points are scored against them, at the contacts too.
     std::vector<int> truth;
+    Graph naive;
   };
   std::map<int, Previous> previous;
   std::vector<ImageF> previous_depth;  // per view, for the voter's visibility test
@@ -497,6 +499,15 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
                        : LabelPreviousPoints(prev.points, posture, o.mvs.label, nullptr,
                                              prev.mvs_labels);
         out->stage_ms[kStageLabel] += clock.ElapsedMs();
+        if (prev.truth.size() == prev.points.size() && !prev.truth.empty()) {
+          const BlobLabelAgreement a =
+              CompareBlobLabels(prev_labels, prev.truth, &prev.naive);
+          so.previous_known = a.total.known;
+          so.previous_correct = a.total.correct;
+          so.previous_contact_points = a.contact_points;
+          so.previous_contact_correct = a.contact_correct;
+          so.previous_contact_incompatible = a.contact_incompatible;
+        }
         clock.Restart();
         voter.SetPrevious(cameras, prev.frame, set->index, prev.points, prev_labels, prev.views,
                           posture, &prev.projections);
@@ -567,7 +578,8 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
       prev.capsules = so.capsules;
       prev.mvs_labels = carry_confident ? std::move(carried) : mvs_labels;
       prev.projections = std::move(projections);
-      if (o.mvs.label.previous_source == "truth") prev.truth = truth;
+      prev.truth = truth;
+      prev.naive = truth.empty() ? Graph() : naive;
     }
     if (keep) {
       so.points = points;

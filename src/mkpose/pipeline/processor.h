@@ -73,6 +73,13 @@ struct SubjectOutput {
   // -1 without truth.
   int64_t contact_points = -1, contact_correct = -1, contact_incompatible = -1;
   std::array<int64_t, kNumSegments> segment_known{}, segment_correct{};
+  // The previous blob's labels the vote started from (sec. 2.1's labelling by
+  // the previous posture, or mvs.label.previous_source) against that blob's
+  // truth, overall and at its contacts; -1 without truth or previous posture.
+  // With the vote's figures above they split the label errors between the
+  // labelling of the previous blob and the vote.
+  int64_t previous_known = -1, previous_correct = -1, previous_contact_points = -1,
+          previous_contact_correct = -1, previous_contact_incompatible = -1;
   // Kept only when asked for (views/ dump): the blob, its labels and edges.
   std::vector<Eigen::Vector3f> points;
   std::vector<int> truth_labels, mvs_labels;
