@@ -137,7 +137,14 @@ TEST(Mvs, RestingHandIsKeptAtContactOnset) {
 // then lost for the rest of the sequence on most seeds, with or without the
 // MVS. summary.json's labels.truth_correct_pct puts a figure on the labels:
 // 85-88% of the points right on hand_on_hip, 83-87% on arms_cross (seeds
-// 1-12), 97-98% with truth previous labels (seed 1).
+// 1-12), 97-98% with truth previous labels (seed 1). labels.truth_previous_*
+// shows where the contacts' errors begin: the previous blob's labels, before
+// the vote, are 62% right / 12% non-adjacent at its contacts on hand_on_hip
+// and 45% / 30% on arms_cross (12-seed means), and the vote ends at 65 / 15
+// and 47 / 34; from truth previous labels (100%) it ends at 91 / 6. A better
+// posture alone is not enough: capsules fitted to the truth labels (a
+// diagnostic) lost no hand in 12 seeds but kept 31% / 44% of the invalid
+// edges, since the contact points lie in no capsule or in the wrong one.
 TEST_P(SelfContact, DISABLED_IssueFiguresRefinedGraphDropsInvalidEdgesAndImprovesExtremities) {
   const SelfContactRuns r = RunBoth(GetParam());
   const Json& g = r.mvs_summary["graph"];
