@@ -138,22 +138,23 @@ ReportTable Headline(const ResultsFolder& r) {
         Fmt("%.1f", r.Figure("labels.fallback_3d_pct")) + " / " +
             Fmt("%.1f", r.Figure("labels.unlabelled_pct")),
         "-");
-    if (!std::isnan(r.Figure("labels.truth_correct_pct")))
-      row("MVS labels matching the truth (%)",
-          Fmt("%.1f", r.Figure("labels.truth_correct_pct")), "-");
-    if (!std::isnan(r.Figure("labels.truth_contact_correct_pct")))
-      row("at the contacts: right / non-adjacent segment (%)",
-          Fmt("%.1f", r.Figure("labels.truth_contact_correct_pct")) + " / " +
-              Fmt("%.1f", r.Figure("labels.truth_contact_incompatible_pct")),
-          "-");
-    if (!std::isnan(r.Figure("labels.truth_previous_correct_pct")))
-      row("previous blob's labels matching the truth, before the vote (%)",
-          Fmt("%.1f", r.Figure("labels.truth_previous_correct_pct")), "-");
-    if (!std::isnan(r.Figure("labels.truth_previous_contact_correct_pct")))
-      row("at its contacts: right / non-adjacent segment (%)",
-          Fmt("%.1f", r.Figure("labels.truth_previous_contact_correct_pct")) + " / " +
-              Fmt("%.1f", r.Figure("labels.truth_previous_contact_incompatible_pct")),
-          "-");
+    // Against the truth labels (absent without them): the vote's labels
+    // ("labels.truth_*"), then the previous blob's it started from.
+    auto truth_rows = [&](const std::string& which, const std::string& title,
+                          const std::string& contact_title) {
+      const std::string key = "labels.truth_" + which;
+      if (!std::isnan(r.Figure(key + "correct_pct")))
+        row(title, Fmt("%.1f", r.Figure(key + "correct_pct")), "-");
+      if (!std::isnan(r.Figure(key + "contact_correct_pct")))
+        row(contact_title,
+            Fmt("%.1f", r.Figure(key + "contact_correct_pct")) + " / " +
+                Fmt("%.1f", r.Figure(key + "contact_incompatible_pct")),
+            "-");
+    };
+    truth_rows("", "MVS labels matching the truth (%)",
+               "at the contacts: right / non-adjacent segment (%)");
+    truth_rows("previous_", "previous blob's labels matching the truth, before the vote (%)",
+               "at its contacts: right / non-adjacent segment (%)");
   }
   return t;
 }

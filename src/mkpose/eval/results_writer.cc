@@ -483,35 +483,26 @@ std::string ResultsWriter::ReportMd(double wall_seconds) const {
     std::snprintf(line, sizeof(line), "| tie MVS labels (%%) | %.1f | ~%.0f |\n", Pct(tie_, label_points_),
                   kPaperTiePct);
     s << line;
-    if (label_known_ > 0) {
-      std::snprintf(line, sizeof(line),
-                    "| MVS labels matching the truth (%%) | %.1f | - |\n",
-                    Pct(label_correct_, label_known_));
+    // Against the truth labels: the vote's, then the previous blob's it
+    // started from (rows only where there were truth labels).
+    auto truth_rows = [&](const char* title, const char* contact_title, int64_t known,
+                          int64_t correct, int64_t contacts, int64_t contact_correct,
+                          int64_t contact_incompatible) {
+      if (known <= 0) return;
+      std::snprintf(line, sizeof(line), "| %s (%%) | %.1f | - |\n", title, Pct(correct, known));
       s << line;
-      if (contact_points_ > 0) {
-        std::snprintf(
-            line, sizeof(line),
-            "| at the contacts: right / non-adjacent segment (%%) | %.1f / %.1f | - |\n",
-            Pct(contact_correct_, contact_points_),
-            Pct(contact_incompatible_, contact_points_));
-        s << line;
-      }
-    }
-    if (previous_known_ > 0) {
-      std::snprintf(line, sizeof(line),
-                    "| previous blob's labels matching the truth, before the vote (%%) | "
-                    "%.1f | - |\n",
-                    Pct(previous_correct_, previous_known_));
+      if (contacts <= 0) return;
+      std::snprintf(line, sizeof(line), "| %s (%%) | %.1f / %.1f | - |\n", contact_title,
+                    Pct(contact_correct, contacts), Pct(contact_incompatible, contacts));
       s << line;
-      if (previous_contact_points_ > 0) {
-        std::snprintf(
-            line, sizeof(line),
-            "| at its contacts: right / non-adjacent segment (%%) | %.1f / %.1f | - |\n",
-            Pct(previous_contact_correct_, previous_contact_points_),
-            Pct(previous_contact_incompatible_, previous_contact_points_));
-        s << line;
-      }
-    }
+    };
+    truth_rows("MVS labels matching the truth",
+               "at the contacts: right / non-adjacent segment", label_known_, label_correct_,
+               contact_points_, contact_correct_, contact_incompatible_);
+    truth_rows("previous blob's labels matching the truth, before the vote",
+               "at its contacts: right / non-adjacent segment", previous_known_,
+               previous_correct_, previous_contact_points_, previous_contact_correct_,
+               previous_contact_incompatible_);
   }
   if (!header_.mvs_available) {
     s << "\nMulti-view voting is not available for this kind of sequence (" << header_.kind
