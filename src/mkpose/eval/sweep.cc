@@ -419,7 +419,10 @@ const std::vector<std::string>& SweepFigures() {
       "error_vicon_m.median",   "error_vicon_m.mean",        "error_vicon_m.p90",
       "error_truth_m.median",   "frame_sets_with_posture",   "fps",
       "graph.fewer_edges_pct",  "graph.invalid_refined_pct", "labels.unambiguous_pct",
-      "graph.invalid_kept_pct", "graph.valid_kept_pct",      "labels.truth_correct_pct"};
+      "graph.invalid_kept_pct", "graph.valid_kept_pct",      "labels.truth_correct_pct",
+      // At the contacts, where the invalid edges kept are decided: the vote's
+      // labels and the previous blob's it started from.
+      "labels.truth_contact_correct_pct", "labels.truth_previous_contact_correct_pct"};
   return figures;
 }
 
