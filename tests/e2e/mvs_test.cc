@@ -75,7 +75,7 @@ TEST_P(SelfContact, RefinedGraphKeepsValidEdgesAndCutsSomeInvalidOnes) {
   ASSERT_TRUE(l["truth_previous_correct_pct"].is_number());
   ASSERT_TRUE(l["truth_previous_contact_correct_pct"].is_number());
   // The posture's capsules with the carried votes label most of the blob
-  // right (seeds 1-6: 84-87%), far from all of it at the contacts (46-61%).
+  // right (seeds 1-12: 82-88%), far from all of it at the contacts (36-69%).
   EXPECT_GE(l["truth_previous_correct_pct"].AsNumber(), 75.0);
   EXPECT_LT(l["truth_previous_correct_pct"].AsNumber(), 100.0);
   const auto rows = ReadCsv(r.mvs / "labels.csv");

@@ -467,22 +467,24 @@ TEST(CompareBlobLabels, ContactsAreTheEndsOfInvalidEdgesOnly) {
   g.weights = {1, 1, 1, 1, 1, 1};
   // Truth: hand, pelvis, pelvis, thigh. The vote calls the hand point pelvis
   // (the other side of the contact) and the touched pelvis point pelvis.
-  const BlobLabelAgreement c = CompareBlobLabels({kPelvis, kPelvis, kLHand, kLThigh},
-                                                 {kLHand, kPelvis, kPelvis, kLThigh}, &g);
+  const std::vector<int> truth = {kLHand, kPelvis, kPelvis, kLThigh};
+  const std::vector<uint8_t> contact = ContactVertices(g, truth);
+  EXPECT_EQ(contact, (std::vector<uint8_t>{1, 1, 0, 0}));
+  const BlobLabelAgreement c =
+      CompareBlobLabels({kPelvis, kPelvis, kLHand, kLThigh}, truth, contact);
   EXPECT_EQ(c.contact_points, 2);
   EXPECT_EQ(c.contact_correct, 1);
   EXPECT_EQ(c.contact_incompatible, 1);
   // A forearm label on the hand point is wrong but adjacent: not incompatible.
-  const BlobLabelAgreement adjacent = CompareBlobLabels(
-      {kLForearm, kPelvis, 0, 0}, {kLHand, kPelvis, kPelvis, kLThigh}, &g);
+  const BlobLabelAgreement adjacent =
+      CompareBlobLabels({kLForearm, kPelvis, 0, 0}, truth, contact);
   EXPECT_EQ(adjacent.contact_correct, 1);
   EXPECT_EQ(adjacent.contact_incompatible, 0);
-  // Without the graph there are no contact points.
-  EXPECT_EQ(CompareBlobLabels({kPelvis, kPelvis, kLHand, kLThigh},
-                              {kLHand, kPelvis, kPelvis, kLThigh})
-                .contact_points,
+  // Without contact flags there are no contact points.
+  EXPECT_EQ(CompareBlobLabels({kPelvis, kPelvis, kLHand, kLThigh}, truth).contact_points,
             0);
-  EXPECT_THROW(CompareBlobLabels({kHead}, {kHead}, &g), std::invalid_argument);
+  EXPECT_THROW(CompareBlobLabels({kHead}, {kHead}, contact), std::invalid_argument);
+  EXPECT_THROW(ContactVertices(g, {kHead}), std::invalid_argument);
 }
 
 TEST(CompareBlobLabels, NoTruthCountsNothingAndSizesMustMatch) {

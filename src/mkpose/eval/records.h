@@ -13,6 +13,16 @@
 
 namespace mkpose {
 
+// A blob's labels against its truth labels (mvs/refine.h CompareBlobLabels):
+// the points with a truth label, those labelled with their segment, and the
+// same at the self-contacts (ContactVertices) with the labels there of a
+// segment neither theirs nor adjacent. -1 throughout: not scored (no truth).
+struct LabelTruth {
+  int64_t known = -1, correct = -1;
+  int64_t contact_points = -1, contact_correct = -1, contact_incompatible = -1;
+  bool scored() const { return known >= 0; }
+};
+
 // The pipeline's stages in data-flow order (Fig. 1), as latency.csv lists them.
 enum Stage : int {
   kStageDecode = 0,
@@ -51,18 +61,13 @@ struct SubjectRecord {
   int64_t invalid_naive = -1, invalid_refined = -1, valid_naive = -1, valid_refined = -1;
   // MVS labelling statistics; -1 where not computed.
   int64_t label_points = -1, unambiguous = -1, tie = -1, fallback_3d = -1, unlabelled = -1;
-  // MVS labels against the truth labels (mvs/refine.h CompareBlobLabels),
-  // -1 / all zero without truth: points with a truth label, those labelled
-  // with their segment; per segment (index segment - 1).
-  int64_t label_known = -1, label_correct = -1;
-  // The same over the contact points (CompareBlobLabels with the naive graph),
-  // -1 without truth.
-  int64_t contact_points = -1, contact_correct = -1, contact_incompatible = -1;
+  // The vote's labels against the truth labels, and per truth segment (index
+  // segment - 1, all zero without truth).
+  LabelTruth vote_truth;
   std::array<int64_t, kNumSegments> segment_known{}, segment_correct{};
-  // The previous blob's labels (before the vote) against its truth, overall
-  // and at its contacts; -1 without truth or previous posture.
-  int64_t previous_known = -1, previous_correct = -1, previous_contact_points = -1,
-          previous_contact_correct = -1, previous_contact_incompatible = -1;
+  // The previous blob's labels, before the vote, against that blob's truth
+  // (not scored without truth or previous posture).
+  LabelTruth previous_truth;
 
   SubjectRecord() {
     error_vicon_m.fill(std::numeric_limits<double>::quiet_NaN());

@@ -126,6 +126,15 @@ ResultsWriter::SubjectStats& ResultsWriter::Subject(const std::string& name) {
   return it->second;
 }
 
+void ResultsWriter::TruthSums::Add(const LabelTruth& t) {
+  if (!t.scored()) return;
+  known += t.known;
+  correct += t.correct;
+  contact_points += t.contact_points;
+  contact_correct += t.contact_correct;
+  contact_incompatible += t.contact_incompatible;
+}
+
 void ResultsWriter::Add(const FrameRecord& r) {
   ++frame_sets_;
   for (int s = 0; s < kNumStages; ++s) stage_ms_[s].Add(r.stage_ms[s]);
@@ -197,36 +206,24 @@ void ResultsWriter::Add(const FrameRecord& r) {
     if (labels_.is_open() && s.label_points >= 0) {
       labels_ << r.frame_set << ',' << s.subject << ',' << s.label_points << ','
               << s.unambiguous << ',' << s.tie << ',' << s.fallback_3d << ','
-              << s.unlabelled << ',';
-      if (s.label_known >= 0 && s.label_correct >= 0) {
-        labels_ << s.label_known << ',' << s.label_correct << ',' << s.contact_points
-                << ',' << s.contact_correct << ',' << s.contact_incompatible;
-        contact_points_ += s.contact_points;
-        contact_correct_ += s.contact_correct;
-        contact_incompatible_ += s.contact_incompatible;
-        label_known_ += s.label_known;
-        label_correct_ += s.label_correct;
+              << s.unlabelled;
+      // The vote's labels against the truth, then the previous blob's: five
+      // cells each, empty where not scored.
+      for (const LabelTruth* t : {&s.vote_truth, &s.previous_truth}) {
+        if (t->scored())
+          labels_ << ',' << t->known << ',' << t->correct << ',' << t->contact_points
+                  << ',' << t->contact_correct << ',' << t->contact_incompatible;
+        else
+          labels_ << ",,,,,";
+      }
+      labels_ << '\n';
+      vote_truth_.Add(s.vote_truth);
+      previous_truth_.Add(s.previous_truth);
+      if (s.vote_truth.scored())
         for (int k = 0; k < kNumSegments; ++k) {
           segment_known_[k] += s.segment_known[k];
           segment_correct_[k] += s.segment_correct[k];
         }
-      } else {
-        labels_ << ",,,,";
-      }
-      // The previous blob's labels (empty without truth or previous posture).
-      if (s.previous_known >= 0 && s.previous_correct >= 0) {
-        labels_ << ',' << s.previous_known << ',' << s.previous_correct << ','
-                << s.previous_contact_points << ',' << s.previous_contact_correct << ','
-                << s.previous_contact_incompatible;
-        previous_known_ += s.previous_known;
-        previous_correct_ += s.previous_correct;
-        previous_contact_points_ += s.previous_contact_points;
-        previous_contact_correct_ += s.previous_contact_correct;
-        previous_contact_incompatible_ += s.previous_contact_incompatible;
-      } else {
-        labels_ << ",,,,,";
-      }
-      labels_ << '\n';
       label_points_ += s.label_points;
       unambiguous_ += s.unambiguous;
       tie_ += s.tie;
@@ -360,42 +357,31 @@ std::string ResultsWriter::SummaryJson(double wall_seconds) const {
     l.Set("tie_pct", Json::NumberOrNull(Pct(tie_, label_points_)));
     l.Set("fallback_3d_pct", Json::NumberOrNull(Pct(fallback_, label_points_)));
     l.Set("unlabelled_pct", Json::NumberOrNull(Pct(unlabelled_, label_points_)));
-    // Against the truth labels: null without them.
-    if (label_known_ > 0) {
-      l.Set("truth_correct_pct", Json::NumberOrNull(Pct(label_correct_, label_known_)));
-      Json seg = Json::Object();
-      for (int k = 0; k < kNumSegments; ++k)
-        seg.Set(SegmentName(k + 1),
-                segment_known_[k] > 0
-                    ? Json::NumberOrNull(Pct(segment_correct_[k], segment_known_[k]))
-                    : Json());
-      l.Set("truth_correct_by_segment_pct", seg);
-      // At the self-contacts (points with an edge the truth calls invalid).
-      l.Set("truth_contact_points", static_cast<double>(contact_points_));
-      l.Set("truth_contact_correct_pct",
-            Json::NumberOrNull(Pct(contact_correct_, contact_points_)));
-      l.Set("truth_contact_incompatible_pct",
-            Json::NumberOrNull(Pct(contact_incompatible_, contact_points_)));
-    } else {
-      l.Set("truth_correct_pct", Json());
-      l.Set("truth_correct_by_segment_pct", Json());
-      l.Set("truth_contact_points", Json());
-      l.Set("truth_contact_correct_pct", Json());
-      l.Set("truth_contact_incompatible_pct", Json());
-    }
-    // The previous blob's labels the vote started from, against its truth.
-    const bool previous = previous_known_ > 0;
-    l.Set(
-        "truth_previous_correct_pct",
-        previous ? Json::NumberOrNull(Pct(previous_correct_, previous_known_)) : Json());
+    // Against the truth labels, null without them: the vote's labels, by
+    // segment, at the self-contacts (points with an edge the truth calls
+    // invalid); then the previous blob's labels the vote started from.
+    const TruthSums& v = vote_truth_;
+    const TruthSums& p = previous_truth_;
+    const bool vote = v.known > 0, previous = p.known > 0;
+    auto pct = [](bool on, int64_t part, int64_t whole) {
+      return on ? Json::NumberOrNull(Pct(part, whole)) : Json();
+    };
+    l.Set("truth_correct_pct", pct(vote, v.correct, v.known));
+    Json seg = Json::Object();
+    for (int k = 0; k < kNumSegments; ++k)
+      seg.Set(SegmentName(k + 1),
+              pct(segment_known_[k] > 0, segment_correct_[k], segment_known_[k]));
+    l.Set("truth_correct_by_segment_pct", vote ? seg : Json());
+    l.Set("truth_contact_points",
+          vote ? Json(static_cast<double>(v.contact_points)) : Json());
+    l.Set("truth_contact_correct_pct", pct(vote, v.contact_correct, v.contact_points));
+    l.Set("truth_contact_incompatible_pct",
+          pct(vote, v.contact_incompatible, v.contact_points));
+    l.Set("truth_previous_correct_pct", pct(previous, p.correct, p.known));
     l.Set("truth_previous_contact_correct_pct",
-          previous ? Json::NumberOrNull(
-                         Pct(previous_contact_correct_, previous_contact_points_))
-                   : Json());
+          pct(previous, p.contact_correct, p.contact_points));
     l.Set("truth_previous_contact_incompatible_pct",
-          previous ? Json::NumberOrNull(
-                         Pct(previous_contact_incompatible_, previous_contact_points_))
-                   : Json());
+          pct(previous, p.contact_incompatible, p.contact_points));
     j.Set("labels", l);
   } else {
     j.Set("labels", Json());
@@ -485,24 +471,22 @@ std::string ResultsWriter::ReportMd(double wall_seconds) const {
     s << line;
     // Against the truth labels: the vote's, then the previous blob's it
     // started from (rows only where there were truth labels).
-    auto truth_rows = [&](const char* title, const char* contact_title, int64_t known,
-                          int64_t correct, int64_t contacts, int64_t contact_correct,
-                          int64_t contact_incompatible) {
-      if (known <= 0) return;
-      std::snprintf(line, sizeof(line), "| %s (%%) | %.1f | - |\n", title, Pct(correct, known));
+    auto truth_rows = [&](const char* title, const char* contact_title,
+                          const TruthSums& t) {
+      if (t.known <= 0) return;
+      std::snprintf(line, sizeof(line), "| %s (%%) | %.1f | - |\n", title,
+                    Pct(t.correct, t.known));
       s << line;
-      if (contacts <= 0) return;
+      if (t.contact_points <= 0) return;
       std::snprintf(line, sizeof(line), "| %s (%%) | %.1f / %.1f | - |\n", contact_title,
-                    Pct(contact_correct, contacts), Pct(contact_incompatible, contacts));
+                    Pct(t.contact_correct, t.contact_points),
+                    Pct(t.contact_incompatible, t.contact_points));
       s << line;
     };
     truth_rows("MVS labels matching the truth",
-               "at the contacts: right / non-adjacent segment", label_known_, label_correct_,
-               contact_points_, contact_correct_, contact_incompatible_);
+               "at the contacts: right / non-adjacent segment", vote_truth_);
     truth_rows("previous blob's labels matching the truth, before the vote",
-               "at its contacts: right / non-adjacent segment", previous_known_,
-               previous_correct_, previous_contact_points_, previous_contact_correct_,
-               previous_contact_incompatible_);
+               "at its contacts: right / non-adjacent segment", previous_truth_);
   }
   if (!header_.mvs_available) {
     s << "\nMulti-view voting is not available for this kind of sequence (" << header_.kind
@@ -512,7 +496,7 @@ std::string ResultsWriter::ReportMd(double wall_seconds) const {
     s << "\nMulti-view voting was off (`mvs.enabled=false`): the naive graph was used "
          "throughout; no graph or label tables.\n";
   }
-  if (label_known_ > 0) {
+  if (vote_truth_.known > 0) {
     // Where the vote goes wrong: a self-contact shows as the touching parts'
     // low figures (docs/RESULTS.md).
     s << "\n## MVS labels against the truth, by segment\n\n"

@@ -84,12 +84,14 @@ class ResultsWriter {
           truth_graph_rows_ = 0, rejected_sum_[3] = {0, 0, 0}, contact_removed_sum_ = 0;
   int64_t dropped_points_ = 0;
   int64_t label_points_ = 0, unambiguous_ = 0, tie_ = 0, fallback_ = 0, unlabelled_ = 0;
-  // Against the truth labels (rows that have them).
-  int64_t label_known_ = 0, label_correct_ = 0;
-  int64_t contact_points_ = 0, contact_correct_ = 0, contact_incompatible_ = 0;
-  // The previous blob's labels before the vote (rows that have them).
-  int64_t previous_known_ = 0, previous_correct_ = 0, previous_contact_points_ = 0,
-          previous_contact_correct_ = 0, previous_contact_incompatible_ = 0;
+  // Against the truth labels, over the rows that were scored: the vote's
+  // labels (and per segment), the previous blob's before the vote.
+  struct TruthSums {
+    int64_t known = 0, correct = 0, contact_points = 0, contact_correct = 0,
+            contact_incompatible = 0;
+    void Add(const LabelTruth& t);
+  };
+  TruthSums vote_truth_, previous_truth_;
   std::array<int64_t, kNumSegments> segment_known_{}, segment_correct_{};
 };
 

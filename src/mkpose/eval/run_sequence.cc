@@ -406,18 +406,10 @@ RunSummary RunSequence(const fs::path& sequence, const fs::path& out,
       sr.tie = so.tie;
       sr.fallback_3d = so.fallback_3d;
       sr.unlabelled = so.unlabelled;
-      sr.label_known = so.label_known;
-      sr.label_correct = so.label_correct;
+      sr.vote_truth = so.vote_truth;
       sr.segment_known = so.segment_known;
       sr.segment_correct = so.segment_correct;
-      sr.contact_points = so.contact_points;
-      sr.contact_correct = so.contact_correct;
-      sr.contact_incompatible = so.contact_incompatible;
-      sr.previous_known = so.previous_known;
-      sr.previous_correct = so.previous_correct;
-      sr.previous_contact_points = so.previous_contact_points;
-      sr.previous_contact_correct = so.previous_contact_correct;
-      sr.previous_contact_incompatible = so.previous_contact_incompatible;
+      sr.previous_truth = so.previous_truth;
       rec.subjects.push_back(std::move(sr));
     }
     writer.Add(rec);

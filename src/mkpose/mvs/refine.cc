@@ -255,7 +255,7 @@ int BlobSubject(const std::vector<int>& truth_labels) {
   std::vector<int64_t> per_subject;
   for (int t : truth_labels) {
     if (t <= 0) continue;
-    const size_t subject = static_cast<size_t>(t / 16);
+    const size_t subject = static_cast<size_t>(SubjectOfLabel(t));
     if (per_subject.size() <= subject) per_subject.resize(subject + 1, 0);
     ++per_subject[subject];
   }
@@ -264,45 +264,53 @@ int BlobSubject(const std::vector<int>& truth_labels) {
 }
 }  // namespace
 
+std::vector<uint8_t> ContactVertices(const Graph& naive,
+                                     const std::vector<int>& truth_labels) {
+  const size_t n = truth_labels.size();
+  if (static_cast<size_t>(naive.num_vertices) != n)
+    throw std::invalid_argument("ContactVertices: " + std::to_string(n) +
+                                " truth labels for " +
+                                std::to_string(naive.num_vertices) + " vertices");
+  std::vector<uint8_t> contact(n, 0);
+  for (size_t v = 0; v < n; ++v)
+    for (int e = naive.offsets[v]; e < naive.offsets[v + 1]; ++e) {
+      const size_t t = static_cast<size_t>(naive.targets[e]);
+      if (EdgeInvalid(truth_labels[v], truth_labels[t])) contact[v] = contact[t] = 1;
+    }
+  return contact;
+}
+
 BlobLabelAgreement CompareBlobLabels(const std::vector<int>& labels,
                                      const std::vector<int>& truth_labels,
-                                     const Graph* naive) {
+                                     const std::vector<uint8_t>& contact) {
   const size_t n = labels.size();
-  if (truth_labels.size() != n ||
-      (naive != nullptr && static_cast<size_t>(naive->num_vertices) != n))
-    throw std::invalid_argument(
-        "CompareBlobLabels: " + std::to_string(n) + " labels but " +
-        std::to_string(truth_labels.size()) + " truth labels" +
-        (naive != nullptr ? " and " + std::to_string(naive->num_vertices) + " vertices"
-                          : std::string()));
-  std::vector<uint8_t> contact(naive != nullptr ? n : 0, 0);
-  if (naive != nullptr)
-    for (size_t v = 0; v < n; ++v)
-      for (int e = naive->offsets[v]; e < naive->offsets[v + 1]; ++e) {
-        const size_t t = static_cast<size_t>(naive->targets[e]);
-        if (EdgeInvalid(truth_labels[v], truth_labels[t])) contact[v] = contact[t] = 1;
-      }
+  if (truth_labels.size() != n || (!contact.empty() && contact.size() != n))
+    throw std::invalid_argument("CompareBlobLabels: " + std::to_string(n) +
+                                " labels but " + std::to_string(truth_labels.size()) +
+                                " truth labels and " + std::to_string(contact.size()) +
+                                " contact flags");
   const int blob_subject = BlobSubject(truth_labels);
   BlobLabelAgreement a;
   for (size_t i = 0; i < n; ++i) {
     const int t = truth_labels[i];
     if (t <= 0) continue;
     ++a.total.known;
-    const int segment = t % 16;
-    const bool own = t / 16 == blob_subject && segment >= 1 && segment <= kNumSegments;
+    const int segment = SegmentOfLabel(t);
+    const bool own =
+        SubjectOfLabel(t) == blob_subject && segment >= 1 && segment <= kNumSegments;
     const bool at_contact = !contact.empty() && contact[i];
     if (own) ++a.known_by_segment[segment - 1];
     if (!own) ++a.other;
     if (at_contact) ++a.contact_points;
     if (labels[i] == 0) {
       ++a.total.unlabelled;
-    } else if (own && labels[i] % 16 == segment) {
+    } else if (own && SegmentOfLabel(labels[i]) == segment) {
       ++a.total.correct;
       ++a.correct_by_segment[segment - 1];
       if (at_contact) ++a.contact_correct;
     } else {
       ++a.total.wrong;
-      if (at_contact && (!own || EdgeInvalid(labels[i] % 16, segment)))
+      if (at_contact && (!own || EdgeInvalid(SegmentOfLabel(labels[i]), segment)))
         ++a.contact_incompatible;
     }
   }

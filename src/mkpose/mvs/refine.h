@@ -126,12 +126,11 @@ LabelAgreement CompareLabels(const std::vector<int>& labels,
 // subject is correct when its MVS segment is its truth segment; a point of
 // another subject is wrong whatever its label (and is counted in `other`, not
 // per segment). Per segment: index segment - 1, over the blob subject's points.
-// With `naive`, the same at the self-contacts, where issue 6 is decided: over
-// the contact points, the vertices with an edge of `naive` that the truth
-// calls invalid (CountEdgeValidity). `contact_incompatible`: the points there
-// whose MVS label is neither their truth segment nor an adjacent one (or that
-// belong to another subject than the blob's): the labels that let rule a pass
-// an invalid edge or cut a valid one.
+// With `contact` (ContactVertices), the same at the self-contacts, where
+// issue 6 is decided. `contact_incompatible`: the contact points whose MVS
+// label is neither their truth segment nor an adjacent one (or that belong to
+// another subject than the blob's): the labels that let rule a pass an
+// invalid edge or cut a valid one.
 struct BlobLabelAgreement {
   LabelAgreement total;
   int64_t other = 0;  // known points of another subject
@@ -141,6 +140,11 @@ struct BlobLabelAgreement {
 };
 BlobLabelAgreement CompareBlobLabels(const std::vector<int>& labels,
                                      const std::vector<int>& truth_labels,
-                                     const Graph* naive = nullptr);
+                                     const std::vector<uint8_t>& contact = {});
+
+// The self-contact points of a blob: 1 for each vertex with an edge of
+// `naive` that the truth calls invalid (CountEdgeValidity's test), 0 elsewhere.
+std::vector<uint8_t> ContactVertices(const Graph& naive,
+                                     const std::vector<int>& truth_labels);
 
 }  // namespace mkpose

@@ -78,6 +78,17 @@ void PipelineOptions::Bind() {
 
 namespace {
 
+// What the results keep of a comparison with the truth labels.
+LabelTruth ToLabelTruth(const BlobLabelAgreement& a) {
+  LabelTruth t;
+  t.known = a.total.known;
+  t.correct = a.total.correct;
+  t.contact_points = a.contact_points;
+  t.contact_correct = a.contact_correct;
+  t.contact_incompatible = a.contact_incompatible;
+  return t;
+}
+
 enum UntilStage { kUntilDecode, kUntilBackground, kUntilForeground, kUntilVoxel,
                   kUntilCluster, kUntilBlobs, kUntilPosture, kUntilAll };
 
@@ -142,10 +153,10 @@ struct FrameProcessor::Impl {
     // The MVS's projections of these points into each camera then (empty: no
     // vote), reused by the next vote: the same points in the same cameras.
     std::vector<CameraProjections> projections;
-    // Their truth labels and naive graph (sequences with truth labels): the
-    // labels given to these points are scored against them, at the contacts too.
+    // Their truth labels and self-contact points (sequences with truth
+    // labels): the labels given to these points are scored against them.
     std::vector<int> truth;
-    Graph naive;
+    std::vector<uint8_t> contact;
   };
   std::map<int, Previous> previous;
   std::vector<ImageF> previous_depth;  // per view, for the voter's visibility test
@@ -483,6 +494,10 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
     std::vector<int> carried;
     std::vector<CameraProjections> projections;
     Previous& prev = previous[part.track];
+    // The blob's self-contact points, where its labels are scored now and, as
+    // the previous blob, in the next frame set.
+    std::vector<uint8_t> contact;
+    if (!cameras.empty() && !truth.empty()) contact = ContactVertices(naive, truth);
     if (!cameras.empty()) {
       // sec. 2.1: label the previous blob with the previous posture, vote on
       // the current blob through the flow chains, then sec. 2.2's refined graph.
@@ -499,15 +514,9 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
                        : LabelPreviousPoints(prev.points, posture, o.mvs.label, nullptr,
                                              prev.mvs_labels);
         out->stage_ms[kStageLabel] += clock.ElapsedMs();
-        if (prev.truth.size() == prev.points.size() && !prev.truth.empty()) {
-          const BlobLabelAgreement a =
-              CompareBlobLabels(prev_labels, prev.truth, &prev.naive);
-          so.previous_known = a.total.known;
-          so.previous_correct = a.total.correct;
-          so.previous_contact_points = a.contact_points;
-          so.previous_contact_correct = a.contact_correct;
-          so.previous_contact_incompatible = a.contact_incompatible;
-        }
+        if (prev.truth.size() == prev.points.size() && !prev.truth.empty())
+          so.previous_truth =
+              ToLabelTruth(CompareBlobLabels(prev_labels, prev.truth, prev.contact));
         clock.Restart();
         voter.SetPrevious(cameras, prev.frame, set->index, prev.points, prev_labels, prev.views,
                           posture, &prev.projections);
@@ -533,14 +542,10 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
         so.fallback_3d = vote.stats.fallback_3d;
         so.unlabelled = vote.stats.unlabelled;
         if (!truth.empty()) {
-          const BlobLabelAgreement a = CompareBlobLabels(mvs_labels, truth, &naive);
-          so.label_known = a.total.known;
-          so.label_correct = a.total.correct;
+          const BlobLabelAgreement a = CompareBlobLabels(mvs_labels, truth, contact);
+          so.vote_truth = ToLabelTruth(a);
           so.segment_known = a.known_by_segment;
           so.segment_correct = a.correct_by_segment;
-          so.contact_points = a.contact_points;
-          so.contact_correct = a.contact_correct;
-          so.contact_incompatible = a.contact_incompatible;
         }
       } else {
         // No previous posture yet: the refined graph is the naive one.
@@ -579,7 +584,7 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
       prev.mvs_labels = carry_confident ? std::move(carried) : mvs_labels;
       prev.projections = std::move(projections);
       prev.truth = truth;
-      prev.naive = truth.empty() ? Graph() : naive;
+      prev.contact = std::move(contact);
     }
     if (keep) {
       so.points = points;

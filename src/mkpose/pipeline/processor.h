@@ -65,21 +65,16 @@ struct SubjectOutput {
           rejected_c = -1, contact_removed = -1, invalid_naive = -1, invalid_refined = -1,
           valid_naive = -1, valid_refined = -1;
   int64_t label_points = -1, unambiguous = -1, tie = -1, fallback_3d = -1, unlabelled = -1;
-  // MVS labels against the truth labels (mvs/refine.h CompareBlobLabels),
-  // -1 / all zero without truth: points with a truth label, those labelled
-  // with their segment; per segment (index segment - 1).
-  int64_t label_known = -1, label_correct = -1;
-  // The same over the contact points (CompareBlobLabels with the naive graph),
-  // -1 without truth.
-  int64_t contact_points = -1, contact_correct = -1, contact_incompatible = -1;
+  // The vote's labels against the truth labels (not scored without truth),
+  // and per truth segment (index segment - 1).
+  LabelTruth vote_truth;
   std::array<int64_t, kNumSegments> segment_known{}, segment_correct{};
   // The previous blob's labels the vote started from (sec. 2.1's labelling by
   // the previous posture, or mvs.label.previous_source) against that blob's
-  // truth, overall and at its contacts; -1 without truth or previous posture.
-  // With the vote's figures above they split the label errors between the
-  // labelling of the previous blob and the vote.
-  int64_t previous_known = -1, previous_correct = -1, previous_contact_points = -1,
-          previous_contact_correct = -1, previous_contact_incompatible = -1;
+  // truth; not scored without truth or previous posture. With vote_truth they
+  // split the label errors between the labelling of the previous blob and the
+  // vote.
+  LabelTruth previous_truth;
   // Kept only when asked for (views/ dump): the blob, its labels and edges.
   std::vector<Eigen::Vector3f> points;
   std::vector<int> truth_labels, mvs_labels;
