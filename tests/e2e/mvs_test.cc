@@ -144,7 +144,9 @@ TEST(Mvs, RestingHandIsKeptAtContactOnset) {
 // and 47 / 34; from truth previous labels (100%) at 89-91 / 6-7 (seed 1). A better
 // posture alone is not enough: capsules fitted to the truth labels (a
 // diagnostic) lost no hand in 12 seeds but kept 31% / 44% of the invalid
-// edges, since the contact points lie in no capsule or in the wrong one.
+// edges, since the contact points lie in no capsule or in the wrong one. And
+// the contact points are all of it: their truth labels alone meet the figures
+// (TruthAtTheContactsAloneMeetsTheIssueFigures below).
 TEST_P(SelfContact, DISABLED_IssueFiguresRefinedGraphDropsInvalidEdgesAndImprovesExtremities) {
   const SelfContactRuns r = RunBoth(GetParam());
   const Json& g = r.mvs_summary["graph"];
@@ -232,6 +234,67 @@ TEST_P(SelfContact, GivenTruePreviousLabelsTheVoteCutsMostInvalidEdges) {
   EXPECT_GE(gr["valid_kept_pct"].AsNumber(), 99.0);
 }
 
+// Sums of labels.csv columns over the run's frame sets (empty cells: 0).
+double ColumnSum(const std::vector<std::vector<std::string>>& rows,
+                 const std::string& name) {
+  const int c = Column(rows[0], name);
+  EXPECT_GE(c, 0) << name;
+  double sum = 0;
+  for (size_t r = 1; r < rows.size() && c >= 0; ++r)
+    if (!rows[r][c].empty()) sum += std::stod(rows[r][c]);
+  return sum;
+}
+
+// Where the gap between the posture's labels and the truth lies. The previous
+// blob's truth labels at its self-contact points only (about 5% of its points;
+// the posture's labels elsewhere, mvs.label.previous_source =
+// truth_at_contacts) are enough for the issue's figures (12 seeds: 6-12% of
+// the invalid edges kept on both scenarios), while the truth everywhere but
+// there (truth_outside_contacts) is not (13-22% on hand_on_hip, 17-58% on
+// arms_cross): what the fitted posture and the carried votes get wrong at the
+// contacts is the whole of it.
+TEST_P(SelfContact, TruthAtTheContactsAloneMeetsTheIssueFigures) {
+  const fs::path seq = SyntheticSequence(GetParam(), 3.0);
+  const fs::path at = RunPipeline(seq, std::string(GetParam()) + "_truth_at_contacts",
+                                  {"mvs.label.previous_source=truth_at_contacts"});
+  const Json summary = ReadJsonFile(at / "summary.json");
+  const Json& g = summary["graph"];
+  ASSERT_TRUE(g.is_object());
+  EXPECT_LE(g["invalid_kept_pct"].AsNumber(), 20.0);
+  EXPECT_GE(g["valid_kept_pct"].AsNumber(), 95.0);
+  // The truth at every contact point, in every frame set...
+  const Json& l = summary["labels"];
+  ASSERT_TRUE(l.is_object());
+  EXPECT_EQ(l["truth_previous_contact_correct_pct"].AsNumber(), 100.0);
+  const auto rows = ReadCsv(at / "labels.csv");
+  const int points = Column(rows[0], "previous_contact_points"),
+            correct = Column(rows[0], "previous_contact_correct");
+  ASSERT_GE(points, 0);
+  ASSERT_GE(correct, 0);
+  for (size_t r = 1; r < rows.size(); ++r)
+    EXPECT_EQ(rows[r][points], rows[r][correct]) << r;
+  EXPECT_GT(ColumnSum(rows, "previous_contact_points"), 0);
+  // ...and the posture's labels elsewhere, which are not all right.
+  EXPECT_LT(l["truth_previous_correct_pct"].AsNumber(), 99.0);
+
+  // The converse: outside the contacts every previous label is the truth (the
+  // labels.csv counts: right everywhere but at the contacts), at the contacts
+  // the posture's, which are not.
+  const fs::path outside =
+      RunPipeline(seq, std::string(GetParam()) + "_truth_outside_contacts",
+                  {"mvs.label.previous_source=truth_outside_contacts"});
+  const auto out_rows = ReadCsv(outside / "labels.csv");
+  const double known = ColumnSum(out_rows, "previous_truth_known"),
+               right = ColumnSum(out_rows, "previous_truth_correct"),
+               contact_points = ColumnSum(out_rows, "previous_contact_points"),
+               contact_right = ColumnSum(out_rows, "previous_contact_correct");
+  EXPECT_GT(contact_points, 0);
+  EXPECT_EQ(known - contact_points, right - contact_right);
+  EXPECT_LT(contact_right, contact_points);
+  EXPECT_GE(ReadJsonFile(outside / "summary.json")["graph"]["valid_kept_pct"].AsNumber(),
+            95.0);
+}
+
 INSTANTIATE_TEST_SUITE_P(Scenarios, SelfContact, ::testing::Values("hand_on_hip", "arms_cross"));
 
 TEST(Mvs, NoWorseOnTPose) {
@@ -259,14 +322,18 @@ TEST(Mvs, TruthSourceWithoutTruthLabelsIsAnOptionError) {
   const fs::path out = fs::path(MKPOSE_TEST_DATA_DIR) / "runs" / "no_truth_labels_out";
   fs::remove_all(out);
   std::string text;
-  EXPECT_EQ(RunMkpose("run " + real.string() + " --out " + out.string() +
-                          " --quiet --set mvs.label.previous_source=truth",
-                      &text),
-            1)
-      << text;
-  EXPECT_NE(text.find("mvs.label.previous_source"), std::string::npos) << text;
-  EXPECT_NE(text.find("truth/ label images"), std::string::npos) << text;
-  EXPECT_FALSE(fs::exists(out));
+  for (const char* source : {"truth", "truth_at_contacts", "truth_outside_contacts"}) {
+    EXPECT_EQ(RunMkpose("run " + real.string() + " --out " + out.string() +
+                            " --quiet --set mvs.label.previous_source=" + source,
+                        &text),
+              1)
+        << text;
+    EXPECT_NE(text.find(std::string("mvs.label.previous_source = ") + source),
+              std::string::npos)
+        << text;
+    EXPECT_NE(text.find("truth/ label images"), std::string::npos) << text;
+    EXPECT_FALSE(fs::exists(out));
+  }
   // The same sequence runs with the posture's labels (the default).
   EXPECT_EQ(RunMkpose("run " + real.string() + " --out " + out.string() + " --quiet", &text),
             0)

@@ -175,6 +175,38 @@ TEST(LabelPreviousPoints, PreviousVotesMustMatchThePoints) {
   EXPECT_THROW(LabelPreviousPoints(points, TwoSegments(), bad), OptionError);
 }
 
+// The diagnostics' mixes: the truth at the contact points only, or everywhere
+// else, the posture's labels (0 too: an unlabelled point) at the others.
+TEST(SubstituteTruthLabels, AtOrOutsideTheContacts) {
+  const std::vector<int> posture = {kTorso, 0, kLHand, kPelvis};
+  const std::vector<int> truth = {kTorso, kLForearm, kPelvis, kLThigh};
+  const std::vector<uint8_t> contact = {0, 1, 1, 0};
+  EXPECT_EQ(SubstituteTruthLabels(posture, truth, contact, true),
+            (std::vector<int>{kTorso, kLForearm, kPelvis, kPelvis}));
+  EXPECT_EQ(SubstituteTruthLabels(posture, truth, contact, false),
+            (std::vector<int>{kTorso, 0, kLHand, kLThigh}));
+  // No contact: all the posture's, or all the truth.
+  const std::vector<uint8_t> none(4, 0);
+  EXPECT_EQ(SubstituteTruthLabels(posture, truth, none, true), posture);
+  EXPECT_EQ(SubstituteTruthLabels(posture, truth, none, false), truth);
+  EXPECT_THROW(SubstituteTruthLabels(posture, {kTorso}, contact, true),
+               std::invalid_argument);
+  EXPECT_THROW(SubstituteTruthLabels(posture, truth, {1}, false), std::invalid_argument);
+}
+
+TEST(LabelOptions, PreviousSourceValues) {
+  LabelOptions o;
+  std::string why;
+  for (const char* v :
+       {"posture", "truth", "truth_at_contacts", "truth_outside_contacts"}) {
+    o.previous_source = v;
+    EXPECT_TRUE(o.Check(&why)) << v << ": " << why;
+  }
+  o.previous_source = "contacts";
+  EXPECT_FALSE(o.Check(&why));
+  EXPECT_NE(why.find("previous_source"), std::string::npos) << why;
+}
+
 TEST(ClosestSegment, SurfaceDistanceThenAxis) {
   SegmentDistance d;
   // 0.25 m from the torso axis: 0.10 m outside the torso; the forearm is farther.

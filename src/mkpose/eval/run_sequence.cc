@@ -266,8 +266,8 @@ RunSummary RunSequence(const fs::path& sequence, const fs::path& out,
   if (has_truth) truth = std::make_unique<SkeletonReader>(truth_csv, info.subjects, vicon_calibration);
   const bool truth_labels = info.synthetic && fs::exists(sequence / "truth" / "kinect0");
   if (options.mvs_needs_truth_labels() && !info.foreground_only && !truth_labels)
-    throw OptionError("mvs.label.previous_source = truth needs the truth/ label images "
-                      "of a synthetic sequence; " +
+    throw OptionError("mvs.label.previous_source = " + options.mvs_previous_source() +
+                      " needs the truth/ label images of a synthetic sequence; " +
                       sequence.string() + " has none");
 
   ResultsHeader header;

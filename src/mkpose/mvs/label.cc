@@ -29,8 +29,9 @@ void LabelOptions::Register(OptionRegistry* r, const std::string& prefix) {
   r->Add(prefix + ".previous_source", &previous_source,
          "previous points' labels: posture (the previous posture's capsules, sec. 2.1) "
          "or truth (their truth labels: a diagnostic of the voting alone, synthetic "
-         "sequences only)",
-         {"posture", "truth"});
+         "sequences only); truth_at_contacts / truth_outside_contacts: the truth at "
+         "the self-contact points only / everywhere else, the posture's elsewhere",
+         {"posture", "truth", "truth_at_contacts", "truth_outside_contacts"});
   r->Add(prefix + ".carried_votes", &carried_votes,
          "the vote's labels that previous_votes carries: all, or confident (no tie, no "
          "3D fallback, no camera voting for a non-adjacent segment)",
@@ -45,8 +46,11 @@ bool LabelOptions::Check(std::string* why) const {
   MKPOSE_CHECK_OPTION(previous_votes == "off" || previous_votes == "fill" ||
                           previous_votes == "fill_and_keep",
                       previous_votes, "off, fill or fill_and_keep");
-  MKPOSE_CHECK_OPTION(previous_source == "posture" || previous_source == "truth",
-                      previous_source, "posture or truth");
+  MKPOSE_CHECK_OPTION(previous_source == "posture" || previous_source == "truth" ||
+                          previous_source == "truth_at_contacts" ||
+                          previous_source == "truth_outside_contacts",
+                      previous_source,
+                      "posture, truth, truth_at_contacts or truth_outside_contacts");
   MKPOSE_CHECK_OPTION(carried_votes == "all" || carried_votes == "confident", carried_votes,
                       "all or confident");
   return true;
@@ -104,6 +108,20 @@ std::vector<int> LabelPreviousPoints(const std::vector<Eigen::Vector3f>& points,
   }
   s.unlabelled = s.points - s.labelled - s.filled;
   if (stats != nullptr) *stats = s;
+  return labels;
+}
+
+std::vector<int> SubstituteTruthLabels(std::vector<int> labels,
+                                       const std::vector<int>& truth,
+                                       const std::vector<uint8_t>& contact,
+                                       bool at_contacts) {
+  if (truth.size() != labels.size() || contact.size() != labels.size())
+    throw std::invalid_argument(
+        "SubstituteTruthLabels: " + std::to_string(labels.size()) + " labels, " +
+        std::to_string(truth.size()) + " truth labels and " +
+        std::to_string(contact.size()) + " contact flags");
+  for (size_t i = 0; i < labels.size(); ++i)
+    if ((contact[i] != 0) == at_contacts) labels[i] = truth[i];
   return labels;
 }
 

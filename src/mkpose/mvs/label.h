@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -63,7 +64,12 @@ struct LabelOptions {
   // truth labels (synthetic sequences with truth/ label images only), a
   // diagnostic that takes the fitted posture out of the feedback loop and
   // measures the voting and the refinement alone: what they can do given
-  // right labels one frame set earlier.
+  // right labels one frame set earlier. "truth_at_contacts": the posture's
+  // labels, except at the previous blob's self-contact points (the ends of
+  // its naive graph's invalid edges, FORMAT.md), which get their truth
+  // labels; "truth_outside_contacts": the converse. Diagnostics too: they
+  // split the gap between "posture" and "truth" into what the contact points'
+  // labels cost (about 5% of a blob's points) and what the rest costs.
   std::string previous_source = "posture";
   // Which of the vote's labels previous_votes carries to the next frame set.
   // "all": every label the vote gave. "confident" (default): only those it
@@ -113,6 +119,15 @@ std::vector<int> LabelPreviousPoints(const std::vector<Eigen::Vector3f>& points,
                                      const LabelOptions& options,
                                      LabelStats* stats = nullptr,
                                      const std::vector<int>& previous_votes = {});
+
+// LabelOptions::previous_source = truth_at_contacts (`at_contacts`) or
+// truth_outside_contacts: `labels` with each point's truth label where
+// contact[i] is set (at_contacts), or where it is not. The three vectors are
+// one entry per point (std::invalid_argument otherwise).
+std::vector<int> SubstituteTruthLabels(std::vector<int> labels,
+                                       const std::vector<int>& truth,
+                                       const std::vector<uint8_t>& contact,
+                                       bool at_contacts);
 
 // The closest segment in 3D (sec. 2.1's tie-break and no-vote fallback) among
 // the labels in `candidates` (empty: among all), as a LabelOf() value; 0 when

@@ -50,7 +50,11 @@ PipelineOptions& PipelineOptions::operator=(const PipelineOptions& other) {
 PipelineOptions::~PipelineOptions() = default;
 bool PipelineOptions::mvs_enabled() const { return impl_->mvs.enabled; }
 bool PipelineOptions::mvs_needs_truth_labels() const {
-  return impl_->mvs.enabled && impl_->mvs.label.previous_source == "truth";
+  return impl_->mvs.enabled && impl_->mvs.label.previous_source != "posture";
+}
+
+const std::string& PipelineOptions::mvs_previous_source() const {
+  return impl_->mvs.label.previous_source;
 }
 
 void PipelineOptions::Bind() {
@@ -504,15 +508,19 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
       if (prev.frame >= 0 && !prev.capsules.empty()) {
         clock.Restart();
         const std::vector<SubjectCapsules> posture{{0, prev.capsules}};
-        const bool from_truth = o.mvs.label.previous_source == "truth";
-        if (from_truth && prev.truth.size() != prev.points.size())
-          throw OptionError("mvs.label.previous_source = truth: frame set " +
+        const std::string& source = o.mvs.label.previous_source;
+        if (source != "posture" && prev.truth.size() != prev.points.size())
+          throw OptionError("mvs.label.previous_source = " + source + ": frame set " +
                             std::to_string(set->index) +
                             " follows one without truth label images");
-        const std::vector<int> prev_labels =
-            from_truth ? prev.truth
-                       : LabelPreviousPoints(prev.points, posture, o.mvs.label, nullptr,
-                                             prev.mvs_labels);
+        std::vector<int> prev_labels =
+            source == "truth" ? prev.truth
+                              : LabelPreviousPoints(prev.points, posture, o.mvs.label,
+                                                    nullptr, prev.mvs_labels);
+        if (source == "truth_at_contacts" || source == "truth_outside_contacts")
+          prev_labels =
+              SubstituteTruthLabels(std::move(prev_labels), prev.truth, prev.contact,
+                                    source == "truth_at_contacts");
         out->stage_ms[kStageLabel] += clock.ElapsedMs();
         if (prev.truth.size() == prev.points.size() && !prev.truth.empty())
           so.previous_truth =

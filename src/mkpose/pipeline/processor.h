@@ -37,8 +37,10 @@ class PipelineOptions {
   PipelineOptionsImpl& impl() { return *impl_; }
   const PipelineOptionsImpl& impl() const { return *impl_; }
   bool mvs_enabled() const;
-  // mvs.label.previous_source = truth: the run needs truth label images.
+  // mvs.label.previous_source is not "posture": the run needs truth label
+  // images (mvs_previous_source() names the value for the error).
   bool mvs_needs_truth_labels() const;
+  const std::string& mvs_previous_source() const;
   // Stage after which the pipeline stops ("all" = none): decode, background,
   // foreground, voxel, cluster, blobs, posture.
   std::string until = "all";
