@@ -159,6 +159,37 @@ TEST_P(SelfContact, DISABLED_IssueFiguresRefinedGraphDropsInvalidEdgesAndImprove
   EXPECT_LT(r.mvs_extremities, r.naive_extremities);
 }
 
+// Sums of labels.csv columns over the run's frame sets (empty cells: 0).
+double ColumnSum(const std::vector<std::vector<std::string>>& rows,
+                 const std::string& name) {
+  const int c = Column(rows[0], name);
+  EXPECT_GE(c, 0) << name;
+  double sum = 0;
+  for (size_t r = 1; r < rows.size() && c >= 0; ++r)
+    if (!rows[r][c].empty()) sum += std::stod(rows[r][c]);
+  return sum;
+}
+
+// The scenario's 3 s sequence run with the previous blob's labels from
+// `source` (mvs.label.previous_source); its refined graph must meet the
+// issue's figures: at most 20% of the invalid edges kept, at least
+// `min_valid_pct` of the valid ones. Returns the results folder.
+fs::path RunFromSourceMeetingTheFigures(const std::string& scenario,
+                                        const std::string& source, double min_valid_pct,
+                                        Json* summary) {
+  const fs::path run =
+      RunPipeline(SyntheticSequence(scenario, 3.0), scenario + "_" + source,
+                  {"mvs.label.previous_source=" + source});
+  *summary = ReadJsonFile(run / "summary.json");
+  const Json& g = (*summary)["graph"];
+  EXPECT_TRUE(g.is_object()) << run;
+  if (g.is_object()) {
+    EXPECT_LE(g["invalid_kept_pct"].AsNumber(), 20.0) << run;
+    EXPECT_GE(g["valid_kept_pct"].AsNumber(), min_valid_pct) << run;
+  }
+  return run;
+}
+
 // The voting and the refinement alone: fed the previous blob's truth labels
 // (mvs.label.previous_source = truth) instead of the fitted posture's, they
 // must meet the issue's figures at the contacts (12 seeds: 7-13% of the
@@ -168,14 +199,9 @@ TEST_P(SelfContact, DISABLED_IssueFiguresRefinedGraphDropsInvalidEdgesAndImprove
 // valid ones. So a change that breaks the voting shows here even while the
 // posture feedback hides it.
 TEST_P(SelfContact, GivenTruePreviousLabelsTheVoteCutsMostInvalidEdges) {
-  const fs::path seq = SyntheticSequence(GetParam(), 3.0);
-  const fs::path run = RunPipeline(seq, std::string(GetParam()) + "_truth_source",
-                                   {"mvs.label.previous_source=truth"});
-  const Json summary = ReadJsonFile(run / "summary.json");
-  const Json& g = summary["graph"];
-  ASSERT_TRUE(g.is_object());
-  EXPECT_LE(g["invalid_kept_pct"].AsNumber(), 20.0);
-  EXPECT_GE(g["valid_kept_pct"].AsNumber(), 98.0);
+  Json summary;
+  const fs::path run =
+      RunFromSourceMeetingTheFigures(GetParam(), "truth", 98.0, &summary);
   // The vote moves the true labels across a segment boundary by a point or two
   // at most: nine points in ten keep their segment, and no segment, not even
   // the touching hands and forearms, falls below 85%.
@@ -190,13 +216,8 @@ TEST_P(SelfContact, GivenTruePreviousLabelsTheVoteCutsMostInvalidEdges) {
   }
   // labels.csv's per-frame-set counts add up to the summary's figure.
   const auto rows = ReadCsv(run / "labels.csv");
-  const int known_col = Column(rows[0], "truth_known"),
-            correct_col = Column(rows[0], "truth_correct");
-  double known = 0, correct = 0;
-  for (size_t r = 1; r < rows.size(); ++r) {
-    known += std::stod(rows[r][known_col]);
-    correct += std::stod(rows[r][correct_col]);
-  }
+  const double known = ColumnSum(rows, "truth_known"),
+               correct = ColumnSum(rows, "truth_correct");
   ASSERT_GT(known, 0);
   EXPECT_NEAR(100 * correct / known, l["truth_correct_pct"].AsNumber(), 0.01);
   // At the contacts (the ends of the naive graph's invalid edges), where the
@@ -206,11 +227,7 @@ TEST_P(SelfContact, GivenTruePreviousLabelsTheVoteCutsMostInvalidEdges) {
   EXPECT_GT(l["truth_contact_points"].AsNumber(), 0);
   EXPECT_GE(l["truth_contact_correct_pct"].AsNumber(), 80.0);
   EXPECT_LE(l["truth_contact_incompatible_pct"].AsNumber(), 10.0);
-  const int contact_col = Column(rows[0], "contact_points");
-  ASSERT_GE(contact_col, 0);
-  double contacts = 0;
-  for (size_t r = 1; r < rows.size(); ++r) contacts += std::stod(rows[r][contact_col]);
-  EXPECT_EQ(contacts, l["truth_contact_points"].AsNumber());
+  EXPECT_EQ(ColumnSum(rows, "contact_points"), l["truth_contact_points"].AsNumber());
   // The previous labels are the truth here: all right, at the contacts too,
   // so every error in the figures above is the vote's.
   EXPECT_EQ(l["truth_previous_correct_pct"].AsNumber(), 100.0);
@@ -224,25 +241,14 @@ TEST_P(SelfContact, GivenTruePreviousLabelsTheVoteCutsMostInvalidEdges) {
   EXPECT_LT(TruthP90(run, "LHand"), 0.15);
   EXPECT_LT(TruthP90(run, "RHand"), 0.15);
   // sec. 2.2's rules alone, for the transport: most invalid edges go.
-  const fs::path rules = RunPipeline(seq, std::string(GetParam()) + "_truth_source_rules",
-                                     {"mvs.label.previous_source=truth",
-                                      "mvs.refine.contact_fraction=0"});
+  const fs::path rules = RunPipeline(
+      SyntheticSequence(GetParam(), 3.0), std::string(GetParam()) + "_truth_source_rules",
+      {"mvs.label.previous_source=truth", "mvs.refine.contact_fraction=0"});
   const Json rules_summary = ReadJsonFile(rules / "summary.json");
   const Json& gr = rules_summary["graph"];
   ASSERT_TRUE(gr.is_object());
   EXPECT_LE(gr["invalid_kept_pct"].AsNumber(), 35.0);
   EXPECT_GE(gr["valid_kept_pct"].AsNumber(), 99.0);
-}
-
-// Sums of labels.csv columns over the run's frame sets (empty cells: 0).
-double ColumnSum(const std::vector<std::vector<std::string>>& rows,
-                 const std::string& name) {
-  const int c = Column(rows[0], name);
-  EXPECT_GE(c, 0) << name;
-  double sum = 0;
-  for (size_t r = 1; r < rows.size() && c >= 0; ++r)
-    if (!rows[r][c].empty()) sum += std::stod(rows[r][c]);
-  return sum;
 }
 
 // Where the gap between the posture's labels and the truth lies. The previous
@@ -254,14 +260,9 @@ double ColumnSum(const std::vector<std::vector<std::string>>& rows,
 // arms_cross): what the fitted posture and the carried votes get wrong at the
 // contacts is the whole of it.
 TEST_P(SelfContact, TruthAtTheContactsAloneMeetsTheIssueFigures) {
-  const fs::path seq = SyntheticSequence(GetParam(), 3.0);
-  const fs::path at = RunPipeline(seq, std::string(GetParam()) + "_truth_at_contacts",
-                                  {"mvs.label.previous_source=truth_at_contacts"});
-  const Json summary = ReadJsonFile(at / "summary.json");
-  const Json& g = summary["graph"];
-  ASSERT_TRUE(g.is_object());
-  EXPECT_LE(g["invalid_kept_pct"].AsNumber(), 20.0);
-  EXPECT_GE(g["valid_kept_pct"].AsNumber(), 95.0);
+  Json summary;
+  const fs::path at =
+      RunFromSourceMeetingTheFigures(GetParam(), "truth_at_contacts", 95.0, &summary);
   // The truth at every contact point, in every frame set...
   const Json& l = summary["labels"];
   ASSERT_TRUE(l.is_object());
@@ -281,7 +282,8 @@ TEST_P(SelfContact, TruthAtTheContactsAloneMeetsTheIssueFigures) {
   // labels.csv counts: right everywhere but at the contacts), at the contacts
   // the posture's, which are not.
   const fs::path outside =
-      RunPipeline(seq, std::string(GetParam()) + "_truth_outside_contacts",
+      RunPipeline(SyntheticSequence(GetParam(), 3.0),
+                  std::string(GetParam()) + "_truth_outside_contacts",
                   {"mvs.label.previous_source=truth_outside_contacts"});
   const auto out_rows = ReadCsv(outside / "labels.csv");
   const double known = ColumnSum(out_rows, "previous_truth_known"),
