@@ -271,11 +271,13 @@ std::vector<uint8_t> ContactVertices(const Graph& naive,
     throw std::invalid_argument("ContactVertices: " + std::to_string(n) +
                                 " truth labels for " +
                                 std::to_string(naive.num_vertices) + " vertices");
+  // Each undirected edge once, at its lower end (the naive graph is
+  // symmetric), as CountEdgeValidity counts them.
   std::vector<uint8_t> contact(n, 0);
   for (size_t v = 0; v < n; ++v)
     for (int e = naive.offsets[v]; e < naive.offsets[v + 1]; ++e) {
       const size_t t = static_cast<size_t>(naive.targets[e]);
-      if (EdgeInvalid(truth_labels[v], truth_labels[t])) contact[v] = contact[t] = 1;
+      if (t > v && EdgeInvalid(truth_labels[v], truth_labels[t])) contact[v] = contact[t] = 1;
     }
   return contact;
 }
@@ -299,8 +301,10 @@ BlobLabelAgreement CompareBlobLabels(const std::vector<int>& labels,
     const bool own =
         SubjectOfLabel(t) == blob_subject && segment >= 1 && segment <= kNumSegments;
     const bool at_contact = !contact.empty() && contact[i];
-    if (own) ++a.known_by_segment[segment - 1];
-    if (!own) ++a.other;
+    if (own)
+      ++a.known_by_segment[segment - 1];
+    else
+      ++a.other;
     if (at_contact) ++a.contact_points;
     if (labels[i] == 0) {
       ++a.total.unlabelled;

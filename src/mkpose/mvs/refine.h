@@ -143,7 +143,8 @@ BlobLabelAgreement CompareBlobLabels(const std::vector<int>& labels,
                                      const std::vector<uint8_t>& contact = {});
 
 // The self-contact points of a blob: 1 for each vertex with an edge of
-// `naive` that the truth calls invalid (CountEdgeValidity's test), 0 elsewhere.
+// `naive` (symmetric, as BuildNaiveGraph makes it) that the truth calls
+// invalid (CountEdgeValidity's test), 0 elsewhere.
 std::vector<uint8_t> ContactVertices(const Graph& naive,
                                      const std::vector<int>& truth_labels);
 
