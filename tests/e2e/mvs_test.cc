@@ -34,6 +34,17 @@ double ExtremityMedian(const fs::path& run) {
   return sum / n;
 }
 
+// Sums of labels.csv columns over the run's frame sets (empty cells: 0).
+double ColumnSum(const std::vector<std::vector<std::string>>& rows,
+                 const std::string& name) {
+  const int c = Column(rows[0], name);
+  EXPECT_GE(c, 0) << name;
+  double sum = 0;
+  for (size_t r = 1; r < rows.size() && c >= 0; ++r)
+    if (!rows[r][c].empty()) sum += std::stod(rows[r][c]);
+  return sum;
+}
+
 class SelfContact : public ::testing::TestWithParam<const char*> {};
 
 struct SelfContactRuns {
@@ -89,6 +100,35 @@ TEST_P(SelfContact, RefinedGraphKeepsValidEdgesAndCutsSomeInvalidOnes) {
       ++chained;
     }
   EXPECT_GT(chained, 50);
+  // Where the wrong camera votes come from (labels.csv's votes_* columns): of
+  // the votes for a segment neither the point's nor adjacent, those taken
+  // from a wrongly labelled previous point of the same part (inherited) and
+  // those from a rightly labelled one of another part (spilled) are disjoint
+  // parts of them, in every row. With the posture's labels most are
+  // inherited (seeds 1-6: 53-72% on hand_on_hip, 90-92% on arms_cross, spilled
+  // 20-35% and 3-4%): the previous blob's labels, not the transport, make them.
+  const int votes = Column(rows[0], "votes_known"),
+            incompatible = Column(rows[0], "votes_incompatible"),
+            inherited = Column(rows[0], "votes_inherited"),
+            spilled = Column(rows[0], "votes_spilled");
+  ASSERT_GE(spilled, 0);
+  int scored = 0;
+  for (size_t k = 1; k < rows.size(); ++k) {
+    if (rows[k][votes].empty()) continue;
+    ++scored;
+    EXPECT_LE(std::stoll(rows[k][inherited]) + std::stoll(rows[k][spilled]),
+              std::stoll(rows[k][incompatible]))
+        << "frame set " << rows[k][frame];
+    EXPECT_LE(std::stoll(rows[k][incompatible]), std::stoll(rows[k][votes]))
+        << "frame set " << rows[k][frame];
+  }
+  EXPECT_GT(scored, 50);
+  ASSERT_TRUE(l["truth_votes_inherited_pct"].is_number());
+  EXPECT_GT(l["truth_votes_inherited_pct"].AsNumber(),
+            l["truth_votes_spilled_pct"].AsNumber());
+  EXPECT_NEAR(
+      l["truth_votes_incompatible_pct"].AsNumber(),
+      100 * ColumnSum(rows, "votes_incompatible") / ColumnSum(rows, "votes_known"), 0.01);
 }
 
 double TruthP90(const fs::path& run, const std::string& joint) {
@@ -159,17 +199,6 @@ TEST_P(SelfContact, DISABLED_IssueFiguresRefinedGraphDropsInvalidEdgesAndImprove
   EXPECT_LT(r.mvs_extremities, r.naive_extremities);
 }
 
-// Sums of labels.csv columns over the run's frame sets (empty cells: 0).
-double ColumnSum(const std::vector<std::vector<std::string>>& rows,
-                 const std::string& name) {
-  const int c = Column(rows[0], name);
-  EXPECT_GE(c, 0) << name;
-  double sum = 0;
-  for (size_t r = 1; r < rows.size() && c >= 0; ++r)
-    if (!rows[r][c].empty()) sum += std::stod(rows[r][c]);
-  return sum;
-}
-
 // The scenario's 3 s sequence run with the previous blob's labels from
 // `source` (mvs.label.previous_source); its refined graph must meet the
 // issue's figures: at most 20% of the invalid edges kept, at least
@@ -233,6 +262,14 @@ TEST_P(SelfContact, GivenTruePreviousLabelsTheVoteCutsMostInvalidEdges) {
   EXPECT_EQ(l["truth_previous_correct_pct"].AsNumber(), 100.0);
   EXPECT_EQ(l["truth_previous_contact_correct_pct"].AsNumber(), 100.0);
   EXPECT_EQ(l["truth_previous_contact_incompatible_pct"].AsNumber(), 0.0);
+  // Nor can a camera's wrong vote come from a wrong previous label: every one
+  // came across from another part (spilled), none is inherited.
+  EXPECT_GT(ColumnSum(rows, "votes_known"), 0);
+  EXPECT_GT(ColumnSum(rows, "votes_incompatible"), 0);
+  EXPECT_EQ(ColumnSum(rows, "votes_inherited"), 0);
+  EXPECT_EQ(ColumnSum(rows, "votes_spilled"), ColumnSum(rows, "votes_incompatible"));
+  EXPECT_EQ(l["truth_votes_inherited_pct"].AsNumber(), 0.0);
+  EXPECT_EQ(l["truth_votes_spilled_pct"].AsNumber(), 100.0);
   // With that graph the tracker keeps both hands through the contact. On
   // arms_cross AGEX puts two extrema on one hand where the fingertips cross;
   // without posture.min_hand_separation_m the other hand's label takes one and

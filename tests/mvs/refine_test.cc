@@ -494,5 +494,49 @@ TEST(CompareBlobLabels, NoTruthCountsNothingAndSizesMustMatch) {
   EXPECT_THROW(CompareBlobLabels({kHead}, {}), std::invalid_argument);
 }
 
+// Two cameras, four current points (truth: hand, hand, pelvis, thigh) and
+// four previous ones (truth: hand, pelvis, pelvis, unknown). Each vote names
+// the previous point it came from.
+TEST(AttributeVoteErrors, InheritedSpilledAndTheRest) {
+  const std::vector<int> truth = {kLHand, kLHand, kPelvis, kLThigh};
+  const std::vector<int> previous_truth = {kLHand, kPelvis, kPelvis, 0};
+  // votes[i * 2 + k], sources[i * 2 + k].
+  const std::vector<int> votes = {
+      kPelvis, kLForearm,  // hand: pelvis from a hand point labelled pelvis
+                           // (inherited); forearm (adjacent, not counted)
+      kPelvis, 0,          // hand: pelvis from a pelvis point (spilled); no vote
+      kPelvis, kLHand,     // pelvis: right; hand from a pelvis point (inherited)
+      kHead, kLThigh};     // thigh: head from an unknown point (the rest); right
+  const std::vector<int> sources = {0, 0, 1, -1, 2, 1, 3, 3};
+  const VoteErrorSources e =
+      AttributeVoteErrors(votes, sources, 2, truth, previous_truth);
+  EXPECT_EQ(e.votes, 7);
+  EXPECT_EQ(e.incompatible, 4);
+  EXPECT_EQ(e.inherited, 2);
+  EXPECT_EQ(e.spilled, 1);
+  // A point of another subject than the blob's is wrong whatever its vote;
+  // its own previous point, of that subject, passes it on: inherited.
+  const int other = LabelOf(1, kLHand);
+  const VoteErrorSources o = AttributeVoteErrors({kLHand, 0, kPelvis, 0}, {0, -1, 1, -1},
+                                                 2, {other, kPelvis}, {other, kPelvis});
+  EXPECT_EQ(o.votes, 2);
+  EXPECT_EQ(o.incompatible, 1);
+  EXPECT_EQ(o.inherited, 1);
+  // Points without truth are not counted.
+  EXPECT_EQ(AttributeVoteErrors({kHead}, {0}, 1, {0}, {kPelvis}).votes, 0);
+  // Sizes must match, and a vote must name a previous point.
+  EXPECT_THROW(AttributeVoteErrors({kHead}, {0}, 2, {kHead}, {kHead}),
+               std::invalid_argument);
+  EXPECT_THROW(AttributeVoteErrors({kHead}, {0, 0}, 1, {kHead}, {kHead}),
+               std::invalid_argument);
+  EXPECT_THROW(AttributeVoteErrors({kPelvis}, {3}, 1, {kHead}, {kHead}),
+               std::invalid_argument);
+  EXPECT_THROW(AttributeVoteErrors({kPelvis}, {-1}, 1, {kHead}, {kHead}),
+               std::invalid_argument);
+  EXPECT_THROW(
+      AttributeVoteErrors({kHead}, {1}, 1, {kHead}, {kHead}),  // a right vote too
+      std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace mkpose

@@ -117,6 +117,22 @@ TEST(MultiViewVoter, LabelsWhereViewsAgree) {
     voter.SetPrevious(rig.cameras, 0, 2, previous, labels, {}, posture);
     const VoteResult r = voter.Vote(current, {});
     EXPECT_EQ(r.labels, truth);
+    // Each vote names the previous point whose label it is, one of the same
+    // bar (camera 1, looking along the bars, may pick one a few cm along it).
+    ASSERT_EQ(r.camera_votes.size(), 2 * current.size());
+    ASSERT_EQ(r.camera_sources.size(), r.camera_votes.size());
+    for (size_t v = 0; v < r.camera_votes.size(); ++v) {
+      const int source = r.camera_sources[v];
+      if (r.camera_votes[v] == 0) {
+        EXPECT_EQ(source, -1) << v;
+        continue;
+      }
+      ASSERT_GE(source, 0) << v;
+      ASSERT_LT(source, static_cast<int>(previous.size())) << v;
+      EXPECT_EQ(r.camera_votes[v], labels[source]) << v;
+      EXPECT_EQ(truth[source], truth[v / 2]) << v;
+      EXPECT_LT(std::abs(previous[source].y() - current[v / 2].y()), 0.05f) << v;
+    }
     EXPECT_EQ(r.stats.points, static_cast<int>(current.size()));
     EXPECT_EQ(r.stats.unambiguous, r.stats.points);
     EXPECT_EQ(r.stats.tie + r.stats.fallback_3d + r.stats.unlabelled, 0);

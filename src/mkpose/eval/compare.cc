@@ -70,6 +70,12 @@ const HeadlineFigure kHeadline[] = {
      Direction::kHigher},
     {"labels.truth_previous_contact_incompatible_pct", FigureKind::kPercent,
      Direction::kLower},
+    // The single camera votes for a non-adjacent segment, and whether they came
+    // from the previous blob's labels or crossed from another part (shares of
+    // them, so neither is better).
+    {"labels.truth_votes_incompatible_pct", FigureKind::kPercent, Direction::kLower},
+    {"labels.truth_votes_inherited_pct", FigureKind::kPercent, Direction::kNone},
+    {"labels.truth_votes_spilled_pct", FigureKind::kPercent, Direction::kNone},
 };
 
 const char* kClasses[] = {"errors", "counts", "percentages", "timings"};

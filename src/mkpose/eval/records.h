@@ -23,6 +23,17 @@ struct LabelTruth {
   bool scored() const { return known >= 0; }
 };
 
+// The vote's single-camera votes against the truth (mvs/refine.h
+// AttributeVoteErrors): the votes for points with a truth label, those for a
+// segment neither the point's nor adjacent, and of those the ones taken from
+// a wrongly labelled previous point of the point's own part (inherited) or
+// from a rightly labelled one of another part (spilled). -1 throughout: not
+// scored (no truth for this blob or the previous one).
+struct VoteTruth {
+  int64_t votes = -1, incompatible = -1, inherited = -1, spilled = -1;
+  bool scored() const { return votes >= 0; }
+};
+
 // The pipeline's stages in data-flow order (Fig. 1), as latency.csv lists them.
 enum Stage : int {
   kStageDecode = 0,
@@ -68,6 +79,8 @@ struct SubjectRecord {
   // The previous blob's labels, before the vote, against that blob's truth
   // (not scored without truth or previous posture).
   LabelTruth previous_truth;
+  // Where the vote's wrong votes came from (not scored without truth).
+  VoteTruth vote_sources;
 
   SubjectRecord() {
     error_vicon_m.fill(std::numeric_limits<double>::quiet_NaN());

@@ -155,6 +155,12 @@ ReportTable Headline(const ResultsFolder& r) {
                "at the contacts: right / non-adjacent segment (%)");
     truth_rows("previous_", "previous blob's labels matching the truth, before the vote (%)",
                "at its contacts: right / non-adjacent segment (%)");
+    if (!std::isnan(r.Figure("labels.truth_votes_inherited_pct")))
+      row("camera votes for a non-adjacent segment (%): inherited / spilled (% of them)",
+          Fmt("%.2f", r.Figure("labels.truth_votes_incompatible_pct")) + ": " +
+              Fmt("%.1f", r.Figure("labels.truth_votes_inherited_pct")) + " / " +
+              Fmt("%.1f", r.Figure("labels.truth_votes_spilled_pct")),
+          "-");
   }
   return t;
 }

@@ -103,7 +103,8 @@ ResultsWriter::ResultsWriter(const fs::path& dir, const ResultsHeader& header, b
         << "frame_set,subject,points,unambiguous,tie,fallback_3d,unlabelled,truth_known,"
            "truth_correct,contact_points,contact_correct,contact_incompatible,"
            "previous_truth_known,previous_truth_correct,previous_contact_points,"
-           "previous_contact_correct,previous_contact_incompatible\n";
+           "previous_contact_correct,previous_contact_incompatible,votes_known,"
+           "votes_incompatible,votes_inherited,votes_spilled\n";
   }
 }
 
@@ -215,6 +216,19 @@ void ResultsWriter::Add(const FrameRecord& r) {
                   << ',' << t->contact_correct << ',' << t->contact_incompatible;
         else
           labels_ << ",,,,,";
+      }
+      // Where the vote's wrong votes came from: four cells, empty where not
+      // scored.
+      const VoteTruth& vs = s.vote_sources;
+      if (vs.scored()) {
+        labels_ << ',' << vs.votes << ',' << vs.incompatible << ',' << vs.inherited << ','
+                << vs.spilled;
+        votes_known_ += vs.votes;
+        votes_incompatible_ += vs.incompatible;
+        votes_inherited_ += vs.inherited;
+        votes_spilled_ += vs.spilled;
+      } else {
+        labels_ << ",,,,";
       }
       labels_ << '\n';
       vote_truth_.Add(s.vote_truth);
@@ -382,6 +396,14 @@ std::string ResultsWriter::SummaryJson(double wall_seconds) const {
           pct(previous, p.contact_correct, p.contact_points));
     l.Set("truth_previous_contact_incompatible_pct",
           pct(previous, p.contact_incompatible, p.contact_points));
+    // The single-camera votes for a non-adjacent segment, and the shares of
+    // them inherited from the previous blob's labels or spilled across parts.
+    const bool votes = votes_known_ > 0;
+    l.Set("truth_votes_incompatible_pct", pct(votes, votes_incompatible_, votes_known_));
+    l.Set("truth_votes_inherited_pct",
+          pct(votes && votes_incompatible_ > 0, votes_inherited_, votes_incompatible_));
+    l.Set("truth_votes_spilled_pct",
+          pct(votes && votes_incompatible_ > 0, votes_spilled_, votes_incompatible_));
     j.Set("labels", l);
   } else {
     j.Set("labels", Json());
@@ -487,6 +509,15 @@ std::string ResultsWriter::ReportMd(double wall_seconds) const {
                "at the contacts: right / non-adjacent segment", vote_truth_);
     truth_rows("previous blob's labels matching the truth, before the vote",
                "at its contacts: right / non-adjacent segment", previous_truth_);
+    if (votes_incompatible_ > 0) {
+      std::snprintf(line, sizeof(line),
+                    "| camera votes for a non-adjacent segment (%%): inherited / spilled "
+                    "(%% of them) | %.2f: %.1f / %.1f | - |\n",
+                    Pct(votes_incompatible_, votes_known_),
+                    Pct(votes_inherited_, votes_incompatible_),
+                    Pct(votes_spilled_, votes_incompatible_));
+      s << line;
+    }
   }
   if (!header_.mvs_available) {
     s << "\nMulti-view voting is not available for this kind of sequence (" << header_.kind

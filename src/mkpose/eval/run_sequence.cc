@@ -410,6 +410,7 @@ RunSummary RunSequence(const fs::path& sequence, const fs::path& out,
       sr.segment_known = so.segment_known;
       sr.segment_correct = so.segment_correct;
       sr.previous_truth = so.previous_truth;
+      sr.vote_sources = so.vote_sources;
       rec.subjects.push_back(std::move(sr));
     }
     writer.Add(rec);

@@ -321,4 +321,48 @@ BlobLabelAgreement CompareBlobLabels(const std::vector<int>& labels,
   return a;
 }
 
+VoteErrorSources AttributeVoteErrors(const std::vector<int>& camera_votes,
+                                     const std::vector<int>& camera_sources,
+                                     size_t cameras, const std::vector<int>& truth,
+                                     const std::vector<int>& previous_truth) {
+  const size_t n = truth.size();
+  if (camera_votes.size() != n * cameras || camera_sources.size() != n * cameras)
+    throw std::invalid_argument(
+        "AttributeVoteErrors: " + std::to_string(camera_votes.size()) + " votes and " +
+        std::to_string(camera_sources.size()) + " sources for " + std::to_string(n) +
+        " points and " + std::to_string(cameras) + " cameras");
+  const int subject = BlobSubject(truth);
+  const int previous_subject = BlobSubject(previous_truth);
+  VoteErrorSources e;
+  for (size_t i = 0; i < n; ++i) {
+    const int t = truth[i];
+    if (t <= 0) continue;
+    const int segment = SegmentOfLabel(t);
+    const bool own = SubjectOfLabel(t) == subject;
+    for (size_t k = 0; k < cameras; ++k) {
+      const int vote = camera_votes[i * cameras + k];
+      if (vote == 0) continue;
+      const int source = camera_sources[i * cameras + k];
+      if (source < 0 || static_cast<size_t>(source) >= previous_truth.size())
+        throw std::invalid_argument("AttributeVoteErrors: point " + std::to_string(i) +
+                                    " has a vote from previous point " +
+                                    std::to_string(source) + " of " +
+                                    std::to_string(previous_truth.size()));
+      ++e.votes;
+      const int voted = SegmentOfLabel(vote);
+      if (own && !EdgeInvalid(voted, segment)) continue;
+      ++e.incompatible;
+      // The previous point's truth: the point's own part (its label was
+      // wrong), or another part whose label it carried rightly.
+      const int p = previous_truth[source];
+      if (p <= 0) continue;
+      if (p == t)
+        ++e.inherited;
+      else if (SubjectOfLabel(p) == previous_subject && SegmentOfLabel(p) == voted)
+        ++e.spilled;
+    }
+  }
+  return e;
+}
+
 }  // namespace mkpose

@@ -142,6 +142,27 @@ BlobLabelAgreement CompareBlobLabels(const std::vector<int>& labels,
                                      const std::vector<int>& truth_labels,
                                      const std::vector<uint8_t>& contact = {});
 
+// Where the vote's wrong votes came from, against the truth labels of the
+// current blob (`truth`) and of the previous one (`previous_truth`). A vote is
+// camera k's label camera_votes[i * cameras + k] for current point i, taken
+// from previous point camera_sources[i * cameras + k] (VoteResult). Over the
+// votes for points with a truth label: `incompatible` name a segment neither
+// the point's truth segment nor an adjacent one (or the point belongs to
+// another subject than the blob's, BlobSubject), the votes that let rule a
+// keep an invalid edge or cut a valid one. Of those, `inherited` came from a
+// previous point of the point's own truth segment, so that point's label was
+// already wrong (the labelling of the previous blob); `spilled` came from a
+// previous point whose label was its truth, on another part (the flow or the
+// nearest-point match crossed from one part to the other); the rest, from a
+// wrongly labelled point of another part or one without a truth label.
+struct VoteErrorSources {
+  int64_t votes = 0, incompatible = 0, inherited = 0, spilled = 0;
+};
+VoteErrorSources AttributeVoteErrors(const std::vector<int>& camera_votes,
+                                     const std::vector<int>& camera_sources,
+                                     size_t cameras, const std::vector<int>& truth,
+                                     const std::vector<int>& previous_truth);
+
 // The self-contact points of a blob: 1 for each vertex with an edge of
 // `naive` (symmetric, as BuildNaiveGraph makes it) that the truth calls
 // invalid (CountEdgeValidity's test), 0 elsewhere.

@@ -293,11 +293,13 @@ void MultiViewVoter::SetPrevious(const std::vector<VoteCamera>& cameras,
     std::vector<Eigen::Vector2f> uv;
     std::vector<int> uv_labels;
     std::vector<float> uv_depths;
+    std::vector<int> uv_sources;
     for (size_t i = 0; i < points.size(); ++i)
       if (labels[i] != 0 && visible[i]) {
         uv.push_back(proj[i].uv);
         uv_labels.push_back(labels[i]);
         uv_depths.push_back(proj[i].z);
+        uv_sources.push_back(static_cast<int>(i));
       }
     std::vector<uint8_t> valid;
     view.stats.flow_frames = chain->MoveAll(previous_frame, &uv, &valid);
@@ -309,6 +311,7 @@ void MultiViewVoter::SetPrevious(const std::vector<VoteCamera>& cameras,
         moved.push_back(uv[i]);
         view.labels.push_back(uv_labels[i]);
         view.depths.push_back(uv_depths[i]);
+        view.sources.push_back(uv_sources[i]);
       }
     view.stats.previous_moved = static_cast<int>(moved.size());
     view.grid = PixelGrid(moved, cam.rgb.width, cam.rgb.height, options_.grid_cell_px);
@@ -331,6 +334,7 @@ VoteResult MultiViewVoter::Vote(const std::vector<Eigen::Vector3f>& points,
   const size_t K = views_.size();
   std::vector<int>& votes = result.camera_votes;
   votes.assign(n * K, 0);
+  result.camera_sources.assign(n * K, -1);
   result.projections.resize(K);
   for (size_t k = 0; k < K; ++k) {
     const View& view = views_[k];
@@ -358,6 +362,7 @@ VoteResult MultiViewVoter::Vote(const std::vector<Eigen::Vector3f>& points,
                      : view.grid.Nearest(proj[i].uv, gate);
       if (j < 0) continue;  // sec. 2.1: "otherwise the camera does not vote"
       votes[i * K + k] = view.labels[j];
+      result.camera_sources[i * K + k] = view.sources[j];
       ++cs.votes;
     }
   }

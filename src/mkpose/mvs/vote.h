@@ -152,6 +152,9 @@ struct VoteResult {
   // camera_votes[i * cameras + k]: the label camera k voted for point i (0:
   // no vote), before the tally; `cameras` = stats.cameras.size().
   std::vector<int> camera_votes;
+  // camera_sources[i * cameras + k]: the previous point (its index in
+  // SetPrevious' points) whose label that vote is, -1 with no vote.
+  std::vector<int> camera_sources;
   VoteStats stats;
   // Per camera: the current points' projections and visibility, which the
   // next frame set's SetPrevious() may reuse (these points are its previous).
@@ -267,6 +270,7 @@ class MultiViewVoter {
     CameraVoteStats stats;
     std::vector<int> labels;    // of the moved points, in grid order
     std::vector<float> depths;  // their depth in this camera at the previous frame
+    std::vector<int> sources;   // their index among the previous points
     PixelGrid grid;
   };
   VoteOptions options_;

@@ -537,7 +537,9 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
         out->stage_ms[kStageRefine] += clock.ElapsedMs();
         graph = &refined;
         if (carry_confident) carried = ConfidentLabels(vote);
-        if (keep) so.camera_votes = std::move(vote.camera_votes);
+        const std::vector<int> camera_sources = std::move(vote.camera_sources);
+        const std::vector<int> camera_votes = std::move(vote.camera_votes);
+        if (keep) so.camera_votes = camera_votes;
         mvs_labels = std::move(vote.labels);
         so.refined_edges = stats.refined_edges;
         so.rejected_a = stats.rejected_a;
@@ -554,6 +556,11 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
           so.vote_truth = ToLabelTruth(a);
           so.segment_known = a.known_by_segment;
           so.segment_correct = a.correct_by_segment;
+        }
+        if (!truth.empty() && so.previous_truth.scored()) {
+          const VoteErrorSources e = AttributeVoteErrors(
+              camera_votes, camera_sources, cameras.size(), truth, prev.truth);
+          so.vote_sources = {e.votes, e.incompatible, e.inherited, e.spilled};
         }
       } else {
         // No previous posture yet: the refined graph is the naive one.

@@ -77,6 +77,9 @@ struct SubjectOutput {
   // split the label errors between the labelling of the previous blob and the
   // vote.
   LabelTruth previous_truth;
+  // Where the vote's wrong votes came from: the previous blob's labels
+  // (inherited) or a match across parts (spilled); scored as previous_truth.
+  VoteTruth vote_sources;
   // Kept only when asked for (views/ dump): the blob, its labels and edges.
   std::vector<Eigen::Vector3f> points;
   std::vector<int> truth_labels, mvs_labels;
