@@ -181,7 +181,11 @@ TEST(Mvs, RestingHandIsKeptAtContactOnset) {
 // shows where the contacts' errors begin: the previous blob's labels, before
 // the vote, are 62% right / 12% non-adjacent at its contacts on hand_on_hip
 // and 45% / 30% on arms_cross (12-seed means), and the vote ends at 65 / 15
-// and 47 / 34; from truth previous labels (100%) at 89-91 / 6-7 (seed 1). A better
+// and 47 / 34; from truth previous labels (100%) at 89-91 / 6-7 (seed 1).
+// labels.truth_votes_* traces the wrong camera votes to their source: 61% /
+// 91% of them repeat a wrong previous label (inherited), 27% / 3% cross from
+// a rightly labelled other part (spilled), and from truth previous labels the
+// crossings alone are 0.08-0.18% of the votes, as with the posture's. A better
 // posture alone is not enough: capsules fitted to the truth labels (a
 // diagnostic) lost no hand in 12 seeds but kept 31% / 44% of the invalid
 // edges, since the contact points lie in no capsule or in the wrong one. And
