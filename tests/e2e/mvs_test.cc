@@ -105,8 +105,9 @@ TEST_P(SelfContact, RefinedGraphKeepsValidEdgesAndCutsSomeInvalidOnes) {
   // from a wrongly labelled previous point of the same part (inherited) and
   // those from a rightly labelled one of another part (spilled) are disjoint
   // parts of them, in every row. With the posture's labels most are
-  // inherited (seeds 1-6: 53-72% on hand_on_hip, 90-92% on arms_cross, spilled
-  // 20-35% and 3-4%): the previous blob's labels, not the transport, make them.
+  // inherited (seeds 1-12: 43-73% on hand_on_hip, 89-92% on arms_cross,
+  // spilled 16-42% and 3-4%; more inherited than spilled on all 24): the
+  // previous blob's labels, not the transport, make them.
   const int votes = Column(rows[0], "votes_known"),
             incompatible = Column(rows[0], "votes_incompatible"),
             inherited = Column(rows[0], "votes_inherited"),
