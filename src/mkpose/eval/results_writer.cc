@@ -136,6 +136,14 @@ void ResultsWriter::TruthSums::Add(const LabelTruth& t) {
   contact_incompatible += t.contact_incompatible;
 }
 
+void ResultsWriter::VoteSums::Add(const VoteTruth& t) {
+  if (!t.scored()) return;
+  votes += t.votes;
+  incompatible += t.incompatible;
+  inherited += t.inherited;
+  spilled += t.spilled;
+}
+
 void ResultsWriter::Add(const FrameRecord& r) {
   ++frame_sets_;
   for (int s = 0; s < kNumStages; ++s) stage_ms_[s].Add(r.stage_ms[s]);
@@ -220,19 +228,15 @@ void ResultsWriter::Add(const FrameRecord& r) {
       // Where the vote's wrong votes came from: four cells, empty where not
       // scored.
       const VoteTruth& vs = s.vote_sources;
-      if (vs.scored()) {
+      if (vs.scored())
         labels_ << ',' << vs.votes << ',' << vs.incompatible << ',' << vs.inherited << ','
                 << vs.spilled;
-        votes_known_ += vs.votes;
-        votes_incompatible_ += vs.incompatible;
-        votes_inherited_ += vs.inherited;
-        votes_spilled_ += vs.spilled;
-      } else {
+      else
         labels_ << ",,,,";
-      }
       labels_ << '\n';
       vote_truth_.Add(s.vote_truth);
       previous_truth_.Add(s.previous_truth);
+      vote_sources_.Add(vs);
       if (s.vote_truth.scored())
         for (int k = 0; k < kNumSegments; ++k) {
           segment_known_[k] += s.segment_known[k];
@@ -398,12 +402,11 @@ std::string ResultsWriter::SummaryJson(double wall_seconds) const {
           pct(previous, p.contact_incompatible, p.contact_points));
     // The single-camera votes for a non-adjacent segment, and the shares of
     // them inherited from the previous blob's labels or spilled across parts.
-    const bool votes = votes_known_ > 0;
-    l.Set("truth_votes_incompatible_pct", pct(votes, votes_incompatible_, votes_known_));
-    l.Set("truth_votes_inherited_pct",
-          pct(votes && votes_incompatible_ > 0, votes_inherited_, votes_incompatible_));
-    l.Set("truth_votes_spilled_pct",
-          pct(votes && votes_incompatible_ > 0, votes_spilled_, votes_incompatible_));
+    const VoteSums& vs = vote_sources_;
+    const bool wrong = vs.incompatible > 0;
+    l.Set("truth_votes_incompatible_pct", pct(vs.votes > 0, vs.incompatible, vs.votes));
+    l.Set("truth_votes_inherited_pct", pct(wrong, vs.inherited, vs.incompatible));
+    l.Set("truth_votes_spilled_pct", pct(wrong, vs.spilled, vs.incompatible));
     j.Set("labels", l);
   } else {
     j.Set("labels", Json());
@@ -509,13 +512,13 @@ std::string ResultsWriter::ReportMd(double wall_seconds) const {
                "at the contacts: right / non-adjacent segment", vote_truth_);
     truth_rows("previous blob's labels matching the truth, before the vote",
                "at its contacts: right / non-adjacent segment", previous_truth_);
-    if (votes_incompatible_ > 0) {
+    const VoteSums& vs = vote_sources_;
+    if (vs.incompatible > 0) {
       std::snprintf(line, sizeof(line),
                     "| camera votes for a non-adjacent segment (%%): inherited / spilled "
                     "(%% of them) | %.2f: %.1f / %.1f | - |\n",
-                    Pct(votes_incompatible_, votes_known_),
-                    Pct(votes_inherited_, votes_incompatible_),
-                    Pct(votes_spilled_, votes_incompatible_));
+                    Pct(vs.incompatible, vs.votes), Pct(vs.inherited, vs.incompatible),
+                    Pct(vs.spilled, vs.incompatible));
       s << line;
     }
   }

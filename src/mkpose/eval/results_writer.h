@@ -92,9 +92,12 @@ class ResultsWriter {
     void Add(const LabelTruth& t);
   };
   TruthSums vote_truth_, previous_truth_;
-  // The vote's single-camera votes against the truth (VoteTruth), summed.
-  int64_t votes_known_ = 0, votes_incompatible_ = 0, votes_inherited_ = 0,
-          votes_spilled_ = 0;
+  // The vote's single-camera votes against the truth, over the scored rows.
+  struct VoteSums {
+    int64_t votes = 0, incompatible = 0, inherited = 0, spilled = 0;
+    void Add(const VoteTruth& t);
+  };
+  VoteSums vote_sources_;
   std::array<int64_t, kNumSegments> segment_known_{}, segment_correct_{};
 };
 

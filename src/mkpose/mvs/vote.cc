@@ -290,15 +290,13 @@ void MultiViewVoter::SetPrevious(const std::vector<VoteCamera>& cameras,
     }
     const std::vector<Projection>& proj = again ? again->points : own_proj;
     const std::vector<uint8_t>& visible = again ? again->visible : own_visible;
+    // The labelled visible points' pixels and, by their index, their label
+    // and depth once the flow has moved them.
     std::vector<Eigen::Vector2f> uv;
-    std::vector<int> uv_labels;
-    std::vector<float> uv_depths;
     std::vector<int> uv_sources;
     for (size_t i = 0; i < points.size(); ++i)
       if (labels[i] != 0 && visible[i]) {
         uv.push_back(proj[i].uv);
-        uv_labels.push_back(labels[i]);
-        uv_depths.push_back(proj[i].z);
         uv_sources.push_back(static_cast<int>(i));
       }
     std::vector<uint8_t> valid;
@@ -308,10 +306,11 @@ void MultiViewVoter::SetPrevious(const std::vector<VoteCamera>& cameras,
     std::vector<Eigen::Vector2f> moved;
     for (size_t i = 0; i < uv.size(); ++i)
       if (valid[i]) {
+        const int source = uv_sources[i];
         moved.push_back(uv[i]);
-        view.labels.push_back(uv_labels[i]);
-        view.depths.push_back(uv_depths[i]);
-        view.sources.push_back(uv_sources[i]);
+        view.labels.push_back(labels[source]);
+        view.depths.push_back(proj[source].z);
+        view.sources.push_back(source);
       }
     view.stats.previous_moved = static_cast<int>(moved.size());
     view.grid = PixelGrid(moved, cam.rgb.width, cam.rgb.height, options_.grid_cell_px);

@@ -537,9 +537,6 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
         out->stage_ms[kStageRefine] += clock.ElapsedMs();
         graph = &refined;
         if (carry_confident) carried = ConfidentLabels(vote);
-        const std::vector<int> camera_sources = std::move(vote.camera_sources);
-        const std::vector<int> camera_votes = std::move(vote.camera_votes);
-        if (keep) so.camera_votes = camera_votes;
         mvs_labels = std::move(vote.labels);
         so.refined_edges = stats.refined_edges;
         so.rejected_a = stats.rejected_a;
@@ -558,10 +555,12 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
           so.segment_correct = a.correct_by_segment;
         }
         if (!truth.empty() && so.previous_truth.scored()) {
-          const VoteErrorSources e = AttributeVoteErrors(
-              camera_votes, camera_sources, cameras.size(), truth, prev.truth);
+          const VoteErrorSources e =
+              AttributeVoteErrors(vote.camera_votes, vote.camera_sources,
+                                  vote.stats.cameras.size(), truth, prev.truth);
           so.vote_sources = {e.votes, e.incompatible, e.inherited, e.spilled};
         }
+        if (keep) so.camera_votes = std::move(vote.camera_votes);
       } else {
         // No previous posture yet: the refined graph is the naive one.
         so.refined_edges = so.naive_edges;
