@@ -186,11 +186,15 @@ TEST(Mvs, RestingHandIsKeptAtContactOnset) {
 // labels.truth_votes_* traces the wrong camera votes to their source: 61% /
 // 91% of them repeat a wrong previous label (inherited), 27% / 3% cross from
 // a rightly labelled other part (spilled), and from truth previous labels the
-// crossings alone are 0.08-0.18% of the votes, as with the posture's. A better
-// posture alone is not enough: capsules fitted to the truth labels (a
-// diagnostic) lost no hand in 12 seeds but kept 31% / 44% of the invalid
-// edges, since the contact points lie in no capsule or in the wrong one. And
-// the contact points are all of it: their truth labels alone meet the figures
+// crossings alone are 0.08-0.18% of the votes, as with the posture's. On
+// arms_cross the fit's errors are the gap: the same capsules on the truth
+// skeleton (previous_source=truth_skeleton) keep 15-22% / 13-20% with / without
+// the carried votes (CapsulesOnTheTruthSkeletonMeetTheFiguresOnArmsCross
+// below), and 13-25% / 25-36% on hand_on_hip, where the capsules themselves
+// fall short at the hand on the hip. A posture that is only better is not
+// enough: capsules fitted to the truth labels (a diagnostic) lost no hand in
+// 12 seeds but kept 31% / 44% of the invalid edges. And the contact points
+// are all of it: their truth labels alone meet the figures
 // (TruthAtTheContactsAloneMeetsTheIssueFigures below).
 TEST_P(SelfContact, DISABLED_IssueFiguresRefinedGraphDropsInvalidEdgesAndImprovesExtremities) {
   const SelfContactRuns r = RunBoth(GetParam());
@@ -341,6 +345,80 @@ TEST_P(SelfContact, TruthAtTheContactsAloneMeetsTheIssueFigures) {
 
 INSTANTIATE_TEST_SUITE_P(Scenarios, SelfContact, ::testing::Values("hand_on_hip", "arms_cross"));
 
+// What the fitted posture's errors cost, apart from the shape model's. sec.
+// 2.1's own labelling (the capsules alone: mvs.label.previous_votes = off) put
+// on the truth skeleton (previous_source = truth_skeleton) instead of the
+// fitted posture meets the issue's figure on arms_cross (seeds 1-12: 13-20% of
+// the invalid edges kept), where on the fitted posture it keeps 59-87%: on the
+// truth skeleton the capsules label the previous blob's contact points right
+// about twice as often (45-52% against 6-26%). (On hand_on_hip the same
+// capsules keep 25-36%: the hand on the hip is where the capsules themselves
+// fall short.)
+TEST(Mvs, CapsulesOnTheTruthSkeletonMeetTheFiguresOnArmsCross) {
+  const fs::path seq = SyntheticSequence("arms_cross", 3.0);
+  const fs::path on_truth = RunPipeline(
+      seq, "arms_cross_truth_skeleton_capsules",
+      {"mvs.label.previous_source=truth_skeleton", "mvs.label.previous_votes=off"});
+  const fs::path on_fit =
+      RunPipeline(seq, "arms_cross_posture_capsules", {"mvs.label.previous_votes=off"});
+  const Json truth_summary = ReadJsonFile(on_truth / "summary.json");
+  const Json fit_summary = ReadJsonFile(on_fit / "summary.json");
+  const Json& g = truth_summary["graph"];
+  ASSERT_TRUE(g.is_object());
+  EXPECT_LE(g["invalid_kept_pct"].AsNumber(), 20.0);
+  EXPECT_GE(g["valid_kept_pct"].AsNumber(), 95.0);
+  const Json& lt = truth_summary["labels"];
+  const Json& lf = fit_summary["labels"];
+  ASSERT_TRUE(lt["truth_previous_contact_correct_pct"].is_number());
+  ASSERT_TRUE(lf["truth_previous_contact_correct_pct"].is_number());
+  EXPECT_GT(lt["truth_previous_contact_correct_pct"].AsNumber(),
+            lf["truth_previous_contact_correct_pct"].AsNumber());
+}
+
+// The truth skeleton has to cover the run: a truth/joints.csv that ends half
+// way stops it at the first frame set whose previous one has no truth joints,
+// naming the option and the frame set, with no results folder left behind.
+TEST(Mvs, TruthSkeletonEndingEarlyIsAnOptionError) {
+  const fs::path seq = SyntheticSequence("tpose", 1.0);
+  const fs::path cut = fs::path(MKPOSE_TEST_DATA_DIR) / "runs" / "truth_joints_cut";
+  fs::remove_all(cut);
+  fs::create_directories(cut / "truth");
+  for (const auto& e : fs::directory_iterator(seq))
+    if (e.path().filename() != "truth")
+      fs::create_directory_symlink(fs::absolute(e.path()), cut / e.path().filename());
+  for (const auto& e : fs::directory_iterator(seq / "truth"))
+    if (e.path().filename() != "joints.csv") {
+      if (e.is_directory())
+        fs::create_directory_symlink(fs::absolute(e.path()),
+                                     cut / "truth" / e.path().filename());
+      else
+        fs::create_symlink(fs::absolute(e.path()), cut / "truth" / e.path().filename());
+    }
+  // Five header lines (FORMAT.md's Nexus export) and the first 0.5 s at 100 Hz.
+  std::ifstream in(seq / "truth" / "joints.csv");
+  std::ofstream joints(cut / "truth" / "joints.csv");
+  std::string line;
+  for (int n = 0; n < 5 + 50 && std::getline(in, line); ++n) joints << line << '\n';
+  joints.close();
+  const fs::path out = fs::path(MKPOSE_TEST_DATA_DIR) / "runs" / "truth_joints_cut_out";
+  fs::remove_all(out);
+  std::string text;
+  EXPECT_EQ(RunMkpose("run " + cut.string() + " --out " + out.string() +
+                          " --quiet --set mvs.label.previous_source=truth_skeleton",
+                      &text),
+            1)
+      << text;
+  EXPECT_NE(text.find("mvs.label.previous_source = truth_skeleton: frame set "),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("has no truth skeleton"), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(out));
+  // The posture's labels need no truth joints: the same sequence runs.
+  EXPECT_EQ(
+      RunMkpose("run " + cut.string() + " --out " + out.string() + " --quiet", &text), 0)
+      << text;
+}
+
 TEST(Mvs, NoWorseOnTPose) {
   const fs::path seq = SyntheticSequence("tpose", 3.0);
   const double with = ReadJsonFile(RunPipeline(seq, "tpose_mvs_cmp") / "summary.json")["error_truth_m"]["median"].AsNumber();
@@ -378,6 +456,18 @@ TEST(Mvs, TruthSourceWithoutTruthLabelsIsAnOptionError) {
     EXPECT_NE(text.find("truth/ label images"), std::string::npos) << text;
     EXPECT_FALSE(fs::exists(out));
   }
+  // The truth skeleton needs truth/joints.csv, which is gone too.
+  EXPECT_EQ(RunMkpose("run " + real.string() + " --out " + out.string() +
+                          " --quiet --set mvs.label.previous_source=truth_skeleton",
+                      &text),
+            1)
+      << text;
+  EXPECT_NE(
+      text.find("mvs.label.previous_source = truth_skeleton needs the truth joints"),
+      std::string::npos)
+      << text;
+  EXPECT_NE(text.find("joints.csv"), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(out));
   // The same sequence runs with the posture's labels (the default).
   EXPECT_EQ(RunMkpose("run " + real.string() + " --out " + out.string() + " --quiet", &text),
             0)

@@ -71,6 +71,38 @@ TEST(Model, RestPoseIsATPoseFacingYaw) {
   for (int s = 0; s < kNumSegments; ++s) EXPECT_EQ(p.capsules[s].segment, s + 1);
 }
 
+// The capsules rebuilt from the joints alone are forward kinematics' own, for
+// any posture and body: the truth_skeleton diagnostic puts the shape model on
+// the truth joints this way.
+TEST(Model, CapsulesFromJointsAreForwardKinematicsCapsules) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.2, 1.2);
+  for (int trial = 0; trial < 20; ++trial) {
+    const BodyDimensions d =
+        DimensionsFromHeight(1.5 + 0.02 * trial, ProportionOptions());
+    PostureParams q = RestPosture({u(rng), u(rng), 1.0}, u(rng));
+    for (int k = kDofRootRx; k < kNumDof; ++k) q[k] = trial == 0 ? 0.0 : u(rng);
+    const ModelPose pose = ForwardKinematics(d, q);
+    const auto capsules = CapsulesFromJoints(pose.joints, d.radius);
+    for (int s = 0; s < kNumSegments; ++s) {
+      const Capsule& want = pose.capsules[s];
+      const Capsule& got = capsules[s];
+      EXPECT_EQ(got.segment, want.segment) << SegmentName(s + 1);
+      EXPECT_EQ(got.radius, want.radius) << SegmentName(s + 1);
+      EXPECT_LT((got.a - want.a).norm(), 1e-9)
+          << SegmentName(s + 1) << " trial " << trial;
+      EXPECT_LT((got.b - want.b).norm(), 1e-9)
+          << SegmentName(s + 1) << " trial " << trial;
+    }
+  }
+  // A hand shorter than its radius ends at the wrist rather than behind it.
+  std::array<Eigen::Vector3d, kNumJoints> joints =
+      ForwardKinematics(Dims(), SomePosture()).joints;
+  joints[kJLHand] = joints[kJLWrist] + Eigen::Vector3d(0.001, 0, 0);
+  const auto capsules = CapsulesFromJoints(joints, Dims().radius);
+  EXPECT_LT((capsules[kLHand - 1].b - joints[kJLWrist]).norm(), 1e-12);
+}
+
 TEST(Model, AdjacentAndRestIntersectingPairsAreSkipped) {
   const BodyDimensions d = Dims();
   const auto pairs = IntersectionPairs(d, RestPosture({0, 0, 1}, 0));

@@ -1,14 +1,15 @@
 #include "mkpose/eval/run_sequence.h"
 
+#include <algorithm>
 #include <cmath>
 #include <condition_variable>
-#include <deque>
-#include <mutex>
-#include <thread>
 #include <cstdio>
+#include <deque>
 #include <fstream>
+#include <mutex>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <thread>
 
 #include "mkpose/eval/metrics.h"
 #include "mkpose/eval/results_writer.h"
@@ -269,6 +270,10 @@ RunSummary RunSequence(const fs::path& sequence, const fs::path& out,
     throw OptionError("mvs.label.previous_source = " + options.mvs_previous_source() +
                       " needs the truth/ label images of a synthetic sequence; " +
                       sequence.string() + " has none");
+  if (options.mvs_needs_truth_skeleton() && !info.foreground_only && !has_truth)
+    throw OptionError(
+        "mvs.label.previous_source = truth_skeleton needs the truth joints " +
+        truth_csv.string() + " of a synthetic sequence; there is none");
 
   ResultsHeader header;
   header.sequence_path = fs::absolute(sequence).lexically_normal().string();
@@ -390,6 +395,13 @@ RunSummary RunSequence(const fs::path& sequence, const fs::path& out,
       if (so.has_posture && subject_of[s] >= 0) {
         if (vicon) sr.error_vicon_m = JointErrors(so.joints, vs, subject_of[s]);
         if (truth) sr.error_truth_m = JointErrors(so.joints, ts, subject_of[s]);
+        // The next frame set labels this blob with the capsules on these.
+        if (truth && options.mvs_needs_truth_skeleton() &&
+            static_cast<size_t>(subject_of[s]) < ts.visible.size()) {
+          const auto& visible = ts.visible[subject_of[s]];
+          if (std::all_of(visible.begin(), visible.end(), [](bool v) { return v; }))
+            processor.SetTruthSkeleton(so.track, ts.position[subject_of[s]]);
+        }
       }
       sr.naive_edges = so.naive_edges;
       sr.refined_edges = so.refined_edges;

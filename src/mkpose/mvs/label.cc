@@ -30,8 +30,11 @@ void LabelOptions::Register(OptionRegistry* r, const std::string& prefix) {
          "previous points' labels: posture (the previous posture's capsules, sec. 2.1) "
          "or truth (their truth labels: a diagnostic of the voting alone, synthetic "
          "sequences only); truth_at_contacts / truth_outside_contacts: the truth at "
-         "the self-contact points only / everywhere else, the posture's elsewhere",
-         {"posture", "truth", "truth_at_contacts", "truth_outside_contacts"});
+         "the self-contact points only / everywhere else, the posture's elsewhere; "
+         "truth_skeleton: the capsules on the truth joints instead of the fitted ones "
+         "(truth/joints.csv)",
+         {"posture", "truth", "truth_at_contacts", "truth_outside_contacts",
+          "truth_skeleton"});
   r->Add(prefix + ".carried_votes", &carried_votes,
          "the vote's labels that previous_votes carries: all, or confident (no tie, no "
          "3D fallback, no camera voting for a non-adjacent segment)",
@@ -48,9 +51,11 @@ bool LabelOptions::Check(std::string* why) const {
                       previous_votes, "off, fill or fill_and_keep");
   MKPOSE_CHECK_OPTION(previous_source == "posture" || previous_source == "truth" ||
                           previous_source == "truth_at_contacts" ||
-                          previous_source == "truth_outside_contacts",
+                          previous_source == "truth_outside_contacts" ||
+                          previous_source == "truth_skeleton",
                       previous_source,
-                      "posture, truth, truth_at_contacts or truth_outside_contacts");
+                      "posture, truth, truth_at_contacts, truth_outside_contacts or "
+                      "truth_skeleton");
   MKPOSE_CHECK_OPTION(carried_votes == "all" || carried_votes == "confident", carried_votes,
                       "all or confident");
   return true;

@@ -70,6 +70,11 @@ struct LabelOptions {
   // labels; "truth_outside_contacts": the converse. Diagnostics too: they
   // split the gap between "posture" and "truth" into what the contact points'
   // labels cost (about 5% of a blob's points) and what the rest costs.
+  // "truth_skeleton": sec. 2.1's labelling as in "posture", but with the
+  // shape model put on the truth joint centres (truth/joints.csv) instead of
+  // the fitted posture (skeleton/model.h CapsulesFromJoints, the fitted
+  // radii): a diagnostic that splits the gap into what the fit's errors cost
+  // and what the capsule shape model itself does.
   std::string previous_source = "posture";
   // Which of the vote's labels previous_votes carries to the next frame set.
   // "all": every label the vote gave. "confident" (default): only those it

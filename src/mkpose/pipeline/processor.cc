@@ -50,7 +50,11 @@ PipelineOptions& PipelineOptions::operator=(const PipelineOptions& other) {
 PipelineOptions::~PipelineOptions() = default;
 bool PipelineOptions::mvs_enabled() const { return impl_->mvs.enabled; }
 bool PipelineOptions::mvs_needs_truth_labels() const {
-  return impl_->mvs.enabled && impl_->mvs.label.previous_source != "posture";
+  const std::string& source = impl_->mvs.label.previous_source;
+  return impl_->mvs.enabled && source != "posture" && source != "truth_skeleton";
+}
+bool PipelineOptions::mvs_needs_truth_skeleton() const {
+  return impl_->mvs.enabled && impl_->mvs.label.previous_source == "truth_skeleton";
 }
 
 const std::string& PipelineOptions::mvs_previous_source() const {
@@ -161,6 +165,9 @@ struct FrameProcessor::Impl {
     // labels): the labels given to these points are scored against them.
     std::vector<int> truth;
     std::vector<uint8_t> contact;
+    // The truth joints of the track's subject then (SetTruthSkeleton).
+    bool has_truth_skeleton = false;
+    std::array<Eigen::Vector3d, kNumJoints> truth_skeleton;
   };
   std::map<int, Previous> previous;
   std::vector<ImageF> previous_depth;  // per view, for the voter's visibility test
@@ -325,6 +332,14 @@ FrameOutput FrameProcessor::Finish(PreparedFrame& prepared, bool keep_details) {
   }
   out.total_ms = p->prepare_ms + total.ElapsedMs();
   return out;
+}
+
+void FrameProcessor::SetTruthSkeleton(
+    int track, const std::array<Eigen::Vector3d, kNumJoints>& joints) {
+  auto it = impl_->previous.find(track);
+  if (it == impl_->previous.end()) return;  // no MVS state for it: nothing to label
+  it->second.has_truth_skeleton = true;
+  it->second.truth_skeleton = joints;
 }
 
 FrameOutput FrameProcessor::ProcessForeground(int index, double host_time,
@@ -507,9 +522,22 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
       // the current blob through the flow chains, then sec. 2.2's refined graph.
       if (prev.frame >= 0 && !prev.capsules.empty()) {
         clock.Restart();
-        const std::vector<SubjectCapsules> posture{{0, prev.capsules}};
         const std::string& source = o.mvs.label.previous_source;
-        if (source != "posture" && prev.truth.size() != prev.points.size())
+        std::vector<SubjectCapsules> posture{{0, prev.capsules}};
+        if (source == "truth_skeleton") {
+          if (!prev.has_truth_skeleton)
+            throw OptionError("mvs.label.previous_source = truth_skeleton: frame set " +
+                              std::to_string(set->index) + " follows one whose track " +
+                              std::to_string(part.track) +
+                              " has no truth skeleton (truth/joints.csv)");
+          std::array<double, kNumSegments + 1> radius{};
+          for (const Capsule& c : prev.capsules)
+            if (c.segment >= 1 && c.segment <= kNumSegments) radius[c.segment] = c.radius;
+          const auto on_truth = CapsulesFromJoints(prev.truth_skeleton, radius);
+          posture[0].capsules.assign(on_truth.begin(), on_truth.end());
+        }
+        if (source != "posture" && source != "truth_skeleton" &&
+            prev.truth.size() != prev.points.size())
           throw OptionError("mvs.label.previous_source = " + source + ": frame set " +
                             std::to_string(set->index) +
                             " follows one without truth label images");
@@ -599,6 +627,7 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
       prev.projections = std::move(projections);
       prev.truth = truth;
       prev.contact = std::move(contact);
+      prev.has_truth_skeleton = false;  // SetTruthSkeleton's, after this frame set
     }
     if (keep) {
       so.points = points;

@@ -37,9 +37,13 @@ class PipelineOptions {
   PipelineOptionsImpl& impl() { return *impl_; }
   const PipelineOptionsImpl& impl() const { return *impl_; }
   bool mvs_enabled() const;
-  // mvs.label.previous_source is not "posture": the run needs truth label
-  // images (mvs_previous_source() names the value for the error).
+  // mvs.label.previous_source is truth, truth_at_contacts or
+  // truth_outside_contacts: the run needs truth label images
+  // (mvs_previous_source() names the value for the error).
   bool mvs_needs_truth_labels() const;
+  // mvs.label.previous_source is truth_skeleton: the run needs the truth
+  // joints, given to FrameProcessor::SetTruthSkeleton after each frame set.
+  bool mvs_needs_truth_skeleton() const;
   const std::string& mvs_previous_source() const;
   // Stage after which the pipeline stops ("all" = none): decode, background,
   // foreground, voxel, cluster, blobs, posture.
@@ -140,6 +144,12 @@ class FrameProcessor {
   FrameOutput Finish(PreparedFrame& prepared, bool keep_details = false);
   // The frame set a prepared frame holds (its images, for views/).
   static const FrameSet& SetOf(const PreparedFrame& prepared);
+  // mvs.label.previous_source = truth_skeleton: the truth joint centres of the
+  // subject matched to `track` in the frame set Finish returned last. The
+  // next frame set labels that track's previous blob with the shape model on
+  // them (CapsulesFromJoints, with the fitted radii) instead of on the fitted
+  // posture; a frame set that follows one without them is an OptionError.
+  void SetTruthSkeleton(int track, const std::array<Eigen::Vector3d, kNumJoints>& joints);
   // Foreground-only sequences: from the voxel grid on, MVS not available.
   FrameOutput ProcessForeground(int index, double host_time, const ForegroundCloud& cloud,
                                 bool keep_details = false);

@@ -122,6 +122,44 @@ ModelPose ForwardKinematics(const BodyDimensions& dims, const PostureParams& q) 
   return out;
 }
 
+std::array<Capsule, kNumSegments> CapsulesFromJoints(
+    const std::array<Eigen::Vector3d, kNumJoints>& J,
+    const std::array<double, kNumSegments + 1>& radius) {
+  std::array<Capsule, kNumSegments> c;
+  auto Set = [&](int segment, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    c[segment - 1] = Capsule(a, b, radius[segment], segment);
+  };
+  // A terminal segment from `base` towards `tip`, one radius short of it.
+  auto Terminal = [&](int segment, const Eigen::Vector3d& base,
+                      const Eigen::Vector3d& tip) {
+    const Eigen::Vector3d d = tip - base;
+    const double length = d.norm();
+    const double axis = std::max(0.0, length - radius[segment]);
+    Set(segment, base, length > 0 ? Eigen::Vector3d(base + d * (axis / length)) : base);
+  };
+  Set(kHead, J[kJNeck], J[kJHead]);
+  Set(kTorso, J[kJTorso], J[kJNeck]);
+  // The hips lie at pelvis + R (0, +-w, -drop): half their difference is the
+  // pelvis capsule's lateral half-axis R (0, w, 0).
+  const Eigen::Vector3d half_width = 0.5 * (J[kJLHip] - J[kJRHip]);
+  Set(kPelvis, J[kJPelvis] + half_width, J[kJPelvis] - half_width);
+  for (int side = 0; side < 2; ++side) {
+    const int sh = side ? kJRShoulder : kJLShoulder, el = side ? kJRElbow : kJLElbow;
+    const int wr = side ? kJRWrist : kJLWrist, hd = side ? kJRHand : kJLHand;
+    const int ua = side ? kRUpperArm : kLUpperArm;
+    Set(ua, J[sh], J[el]);
+    Set(ua + 1, J[el], J[wr]);
+    Terminal(ua + 2, J[wr], J[wr] + 2.0 * (J[hd] - J[wr]));
+    const int hip = side ? kJRHip : kJLHip, kn = side ? kJRKnee : kJLKnee;
+    const int an = side ? kJRAnkle : kJLAnkle, ft = side ? kJRFoot : kJLFoot;
+    const int th = side ? kRThigh : kLThigh;
+    Set(th, J[hip], J[kn]);
+    Set(th + 1, J[kn], J[an]);
+    Terminal(th + 2, J[an], J[an] + 1.5 * (J[ft] - J[an]));
+  }
+  return c;
+}
+
 PostureParams RestPosture(const Eigen::Vector3d& pelvis, double yaw_rad) {
   PostureParams q{};
   q[kDofRootTx] = pelvis.x();

@@ -133,6 +133,20 @@ struct ModelPose {
 
 ModelPose ForwardKinematics(const BodyDimensions& dims, const PostureParams& q);
 
+// The capsules of a posture given by its 20 joint centres (as
+// ModelPose::joints) instead of its parameters, with `radius` per Segment id:
+// each axis between the joints ForwardKinematics puts it on, the pelvis's
+// between the hips' lateral offsets from the Pelvis joint, and the head's,
+// hands' and feet's ending where those joints imply (the head centre; one
+// radius short of the fingertip twice as far from the wrist as the Hand
+// joint, and of the toe tip 1.5 times as far from the ankle as the Foot
+// joint). For ForwardKinematics' own joints these are its capsules; for
+// another body's joints (mvs.label.previous_source = truth_skeleton), the
+// model's shape on that skeleton.
+std::array<Capsule, kNumSegments> CapsulesFromJoints(
+    const std::array<Eigen::Vector3d, kNumJoints>& joints,
+    const std::array<double, kNumSegments + 1>& radius);
+
 // The rest posture at a world position (Pelvis joint) facing `yaw_rad` about z.
 PostureParams RestPosture(const Eigen::Vector3d& pelvis, double yaw_rad);
 
