@@ -143,20 +143,19 @@ std::array<Capsule, kNumSegments> CapsulesFromJoints(
   // pelvis capsule's lateral half-axis R (0, w, 0).
   const Eigen::Vector3d half_width = 0.5 * (J[kJLHip] - J[kJRHip]);
   Set(kPelvis, J[kJPelvis] + half_width, J[kJPelvis] - half_width);
-  for (int side = 0; side < 2; ++side) {
-    const int sh = side ? kJRShoulder : kJLShoulder, el = side ? kJRElbow : kJLElbow;
-    const int wr = side ? kJRWrist : kJLWrist, hd = side ? kJRHand : kJLHand;
-    const int ua = side ? kRUpperArm : kLUpperArm;
-    Set(ua, J[sh], J[el]);
-    Set(ua + 1, J[el], J[wr]);
-    Terminal(ua + 2, J[wr], J[wr] + 2.0 * (J[hd] - J[wr]));
-    const int hip = side ? kJRHip : kJLHip, kn = side ? kJRKnee : kJLKnee;
-    const int an = side ? kJRAnkle : kJLAnkle, ft = side ? kJRFoot : kJLFoot;
-    const int th = side ? kRThigh : kLThigh;
-    Set(th, J[hip], J[kn]);
-    Set(th + 1, J[kn], J[an]);
-    Terminal(th + 2, J[an], J[an] + 1.5 * (J[ft] - J[an]));
-  }
+  // A limb: root to middle joint, middle to end joint, then the terminal
+  // segment, whose tip lies tip_factor times as far from the end joint as the
+  // limb's last joint (the Hand or Foot joint, model.h's ModelPose).
+  auto Limb = [&](int root, int middle, int end, int last, int first_segment,
+                  double tip_factor) {
+    Set(first_segment, J[root], J[middle]);
+    Set(first_segment + 1, J[middle], J[end]);
+    Terminal(first_segment + 2, J[end], J[end] + tip_factor * (J[last] - J[end]));
+  };
+  Limb(kJLShoulder, kJLElbow, kJLWrist, kJLHand, kLUpperArm, 2.0);
+  Limb(kJRShoulder, kJRElbow, kJRWrist, kJRHand, kRUpperArm, 2.0);
+  Limb(kJLHip, kJLKnee, kJLAnkle, kJLFoot, kLThigh, 1.5);
+  Limb(kJRHip, kJRKnee, kJRAnkle, kJRFoot, kRThigh, 1.5);
   return c;
 }
 
