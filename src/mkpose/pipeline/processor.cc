@@ -526,10 +526,12 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
         std::vector<SubjectCapsules> posture{{0, prev.capsules}};
         if (source == "truth_skeleton") {
           if (!prev.has_truth_skeleton)
-            throw OptionError("mvs.label.previous_source = truth_skeleton: frame set " +
-                              std::to_string(set->index) + " follows one whose track " +
-                              std::to_string(part.track) +
-                              " has no truth skeleton (truth/joints.csv)");
+            throw OptionError(
+                "mvs.label.previous_source = truth_skeleton: frame set " +
+                std::to_string(set->index) + " follows one whose track " +
+                std::to_string(part.track) +
+                " has no truth skeleton (no truth/joints.csv frame at that time, a "
+                "joint not visible there, or no subject matched to the track)");
           std::array<double, kNumSegments + 1> radius{};
           for (const Capsule& c : prev.capsules)
             if (c.segment >= 1 && c.segment <= kNumSegments) radius[c.segment] = c.radius;
