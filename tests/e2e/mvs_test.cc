@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <set>
 #include <string>
 
 #include "mkpose/eval/json.h"
@@ -43,6 +44,18 @@ double ColumnSum(const std::vector<std::vector<std::string>>& rows,
   for (size_t r = 1; r < rows.size() && c >= 0; ++r)
     if (!rows[r][c].empty()) sum += std::stod(rows[r][c]);
   return sum;
+}
+
+// A fresh folder `to` whose entries are symlinks to `from`'s but those named
+// in `except`: a sequence with some of its files replaced, without copying
+// its images.
+void LinkEntriesExcept(const fs::path& from, const fs::path& to,
+                       const std::set<std::string>& except) {
+  fs::remove_all(to);
+  fs::create_directories(to);
+  for (const auto& e : fs::directory_iterator(from))
+    if (!except.count(e.path().filename().string()))
+      fs::create_symlink(fs::absolute(e.path()), to / e.path().filename());
 }
 
 class SelfContact : public ::testing::TestWithParam<const char*> {};
@@ -381,19 +394,8 @@ TEST(Mvs, CapsulesOnTheTruthSkeletonMeetTheFiguresOnArmsCross) {
 TEST(Mvs, TruthSkeletonEndingEarlyIsAnOptionError) {
   const fs::path seq = SyntheticSequence("tpose", 1.0);
   const fs::path cut = fs::path(MKPOSE_TEST_DATA_DIR) / "runs" / "truth_joints_cut";
-  fs::remove_all(cut);
-  fs::create_directories(cut / "truth");
-  for (const auto& e : fs::directory_iterator(seq))
-    if (e.path().filename() != "truth")
-      fs::create_directory_symlink(fs::absolute(e.path()), cut / e.path().filename());
-  for (const auto& e : fs::directory_iterator(seq / "truth"))
-    if (e.path().filename() != "joints.csv") {
-      if (e.is_directory())
-        fs::create_directory_symlink(fs::absolute(e.path()),
-                                     cut / "truth" / e.path().filename());
-      else
-        fs::create_symlink(fs::absolute(e.path()), cut / "truth" / e.path().filename());
-    }
+  LinkEntriesExcept(seq, cut, {"truth"});
+  LinkEntriesExcept(seq / "truth", cut / "truth", {"joints.csv"});
   // Five header lines (FORMAT.md's Nexus export) and the first 0.5 s at 100 Hz.
   std::ifstream in(seq / "truth" / "joints.csv");
   std::ofstream joints(cut / "truth" / "joints.csv");
@@ -431,11 +433,7 @@ TEST(Mvs, NoWorseOnTPose) {
 TEST(Mvs, TruthSourceWithoutTruthLabelsIsAnOptionError) {
   const fs::path seq = SyntheticSequence("tpose", 1.0);
   const fs::path real = fs::path(MKPOSE_TEST_DATA_DIR) / "runs" / "no_truth_labels";
-  fs::remove_all(real);
-  fs::create_directories(real);
-  for (const auto& e : fs::directory_iterator(seq))
-    if (e.path().filename() != "truth" && e.path().filename() != "sequence.yml")
-      fs::create_directory_symlink(fs::absolute(e.path()), real / e.path().filename());
+  LinkEntriesExcept(seq, real, {"truth", "sequence.yml"});
   std::string yml = ReadFile(seq / "sequence.yml");
   const size_t at = yml.find("synthetic: 1");
   ASSERT_NE(at, std::string::npos) << yml;

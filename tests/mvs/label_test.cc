@@ -197,8 +197,8 @@ TEST(SubstituteTruthLabels, AtOrOutsideTheContacts) {
 TEST(LabelOptions, PreviousSourceValues) {
   LabelOptions o;
   std::string why;
-  for (const char* v :
-       {"posture", "truth", "truth_at_contacts", "truth_outside_contacts"}) {
+  for (const char* v : {"posture", "truth", "truth_at_contacts", "truth_outside_contacts",
+                        "truth_skeleton"}) {
     o.previous_source = v;
     EXPECT_TRUE(o.Check(&why)) << v << ": " << why;
   }

@@ -2,6 +2,7 @@
 
 #include <map>
 #include <opencv2/core.hpp>
+#include <optional>
 
 #include "mkpose/cloud/blobs.h"
 #include "mkpose/cloud/cluster.h"
@@ -166,8 +167,7 @@ struct FrameProcessor::Impl {
     std::vector<int> truth;
     std::vector<uint8_t> contact;
     // The truth joints of the track's subject then (SetTruthSkeleton).
-    bool has_truth_skeleton = false;
-    std::array<Eigen::Vector3d, kNumJoints> truth_skeleton;
+    std::optional<std::array<Eigen::Vector3d, kNumJoints>> truth_skeleton;
   };
   std::map<int, Previous> previous;
   std::vector<ImageF> previous_depth;  // per view, for the voter's visibility test
@@ -338,7 +338,6 @@ void FrameProcessor::SetTruthSkeleton(
     int track, const std::array<Eigen::Vector3d, kNumJoints>& joints) {
   auto it = impl_->previous.find(track);
   if (it == impl_->previous.end()) return;  // no MVS state for it: nothing to label
-  it->second.has_truth_skeleton = true;
   it->second.truth_skeleton = joints;
 }
 
@@ -525,21 +524,19 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
         const std::string& source = o.mvs.label.previous_source;
         std::vector<SubjectCapsules> posture{{0, prev.capsules}};
         if (source == "truth_skeleton") {
-          if (!prev.has_truth_skeleton)
+          if (!prev.truth_skeleton)
             throw OptionError(
                 "mvs.label.previous_source = truth_skeleton: frame set " +
                 std::to_string(set->index) + " follows one whose track " +
                 std::to_string(part.track) +
                 " has no truth skeleton (no truth/joints.csv frame at that time, a "
                 "joint not visible there, or no subject matched to the track)");
-          std::array<double, kNumSegments + 1> radius{};
-          for (const Capsule& c : prev.capsules)
-            if (c.segment >= 1 && c.segment <= kNumSegments) radius[c.segment] = c.radius;
-          const auto on_truth = CapsulesFromJoints(prev.truth_skeleton, radius);
+          // A previous posture means a tracker: the capsules take its radii.
+          const auto on_truth = CapsulesFromJoints(
+              *prev.truth_skeleton, trackers.at(part.track).dimensions().radius);
           posture[0].capsules.assign(on_truth.begin(), on_truth.end());
         }
-        if (source != "posture" && source != "truth_skeleton" &&
-            prev.truth.size() != prev.points.size())
+        if (options.mvs_needs_truth_labels() && prev.truth.size() != prev.points.size())
           throw OptionError("mvs.label.previous_source = " + source + ": frame set " +
                             std::to_string(set->index) +
                             " follows one without truth label images");
@@ -629,7 +626,7 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
       prev.projections = std::move(projections);
       prev.truth = truth;
       prev.contact = std::move(contact);
-      prev.has_truth_skeleton = false;  // SetTruthSkeleton's, after this frame set
+      prev.truth_skeleton.reset();  // SetTruthSkeleton's, after this frame set
     }
     if (keep) {
       so.points = points;
