@@ -421,11 +421,32 @@ TEST(Mvs, TruthSkeletonEndingEarlyIsAnOptionError) {
       << text;
 }
 
+// Issue 6's "no worse on tpose": without a contact the refined graph must
+// not cost the posture anything, and the carried labels must not drift (a
+// label kept against the capsules for a non-adjacent part spreads from frame
+// set to frame set, and the fit follows it).
 TEST(Mvs, NoWorseOnTPose) {
   const fs::path seq = SyntheticSequence("tpose", 3.0);
-  const double with = ReadJsonFile(RunPipeline(seq, "tpose_mvs_cmp") / "summary.json")["error_truth_m"]["median"].AsNumber();
-  const double without = ReadJsonFile(RunPipeline(seq, "tpose_naive_cmp", {"mvs.enabled=false"}) / "summary.json")["error_truth_m"]["median"].AsNumber();
-  EXPECT_LE(with, without + 0.005);  // 5 mm: the quantile resolution is 0.1 mm
+  const Json with = ReadJsonFile(RunPipeline(seq, "tpose_mvs_cmp") / "summary.json");
+  const Json without = ReadJsonFile(
+      RunPipeline(seq, "tpose_naive_cmp", {"mvs.enabled=false"}) / "summary.json");
+  // The all-joint truth error within 2 mm (median) and 5 mm (p90) of the
+  // naive graph's: a few voxels' worth of landmark noise, a tenth of the
+  // 2-3 cm errors themselves (the quantile resolution is 0.1 mm).
+  EXPECT_LE(with["error_truth_m"]["median"].AsNumber(),
+            without["error_truth_m"]["median"].AsNumber() + 0.002);
+  EXPECT_LE(with["error_truth_m"]["p90"].AsNumber(),
+            without["error_truth_m"]["p90"].AsNumber() + 0.005);
+  // The labels stay right: four points in five get their true segment (the
+  // misses are the boundaries between adjacent parts), and hardly any camera
+  // votes for a segment neither the same as the point's nor adjacent, the
+  // votes a drifting label would cast.
+  const Json& l = with["labels"];
+  ASSERT_TRUE(l.is_object());
+  EXPECT_GE(l["truth_correct_pct"].AsNumber(), 80.0);
+  EXPECT_LE(l["truth_votes_incompatible_pct"].AsNumber(), 1.0);
+  // and the refinement keeps nearly every valid edge where nothing touches.
+  EXPECT_GE(with["graph"]["valid_kept_pct"].AsNumber(), 99.0);
 }
 
 // Truth as the previous labels needs truth label images: refused up front,
