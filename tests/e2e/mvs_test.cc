@@ -60,19 +60,23 @@ void LinkEntriesExcept(const fs::path& from, const fs::path& to,
 
 class SelfContact : public ::testing::TestWithParam<const char*> {};
 
-struct SelfContactRuns {
+// The scenario's 3 s sequence run with the MVS and with the naive graph
+// (mvs.enabled=false).
+struct MvsAndNaiveRuns {
   fs::path mvs;
-  Json mvs_summary;
+  Json mvs_summary, naive_summary;
   double mvs_extremities, naive_extremities;
 };
 
-SelfContactRuns RunBoth(const std::string& scenario) {
+MvsAndNaiveRuns RunBoth(const std::string& scenario) {
   const fs::path seq = SyntheticSequence(scenario, 3.0);
   const fs::path mvs = RunPipeline(seq, scenario + "_mvs");
   const fs::path naive = RunPipeline(seq, scenario + "_naive", {"mvs.enabled=false"});
-  EXPECT_TRUE(ReadJsonFile(naive / "summary.json")["graph"].is_null());
-  return {mvs, ReadJsonFile(mvs / "summary.json"), ExtremityMedian(mvs),
-          ExtremityMedian(naive)};
+  MvsAndNaiveRuns r{mvs, ReadJsonFile(mvs / "summary.json"),
+                    ReadJsonFile(naive / "summary.json"), ExtremityMedian(mvs),
+                    ExtremityMedian(naive)};
+  EXPECT_TRUE(r.naive_summary["graph"].is_null());
+  return r;
 }
 
 // What holds today, as a regression guard: the refined graph keeps the valid
@@ -82,7 +86,7 @@ SelfContactRuns RunBoth(const std::string& scenario) {
 // seeds of 3 s at most 27% and 58%), and the extremities are no worse than
 // with the naive graph (5 mm: run-to-run differences of the fit are ~1 mm).
 TEST_P(SelfContact, RefinedGraphKeepsValidEdgesAndCutsSomeInvalidOnes) {
-  const SelfContactRuns r = RunBoth(GetParam());
+  const MvsAndNaiveRuns r = RunBoth(GetParam());
   const Json& g = r.mvs_summary["graph"];
   ASSERT_TRUE(g.is_object());
   EXPECT_GE(g["valid_kept_pct"].AsNumber(), 95.0);
@@ -210,7 +214,7 @@ TEST(Mvs, RestingHandIsKeptAtContactOnset) {
 // are all of it: their truth labels alone meet the figures
 // (TruthAtTheContactsAloneMeetsTheIssueFigures below).
 TEST_P(SelfContact, DISABLED_IssueFiguresRefinedGraphDropsInvalidEdgesAndImprovesExtremities) {
-  const SelfContactRuns r = RunBoth(GetParam());
+  const MvsAndNaiveRuns r = RunBoth(GetParam());
   const Json& g = r.mvs_summary["graph"];
   ASSERT_TRUE(g.is_object());
   // Issue 6: the refined graph keeps at most 20% of the naive graph's invalid
@@ -426,13 +430,12 @@ TEST(Mvs, TruthSkeletonEndingEarlyIsAnOptionError) {
 // label kept against the capsules for a non-adjacent part spreads from frame
 // set to frame set, and the fit follows it).
 TEST(Mvs, NoWorseOnTPose) {
-  const fs::path seq = SyntheticSequence("tpose", 3.0);
-  const Json with = ReadJsonFile(RunPipeline(seq, "tpose_mvs_cmp") / "summary.json");
-  const Json without = ReadJsonFile(
-      RunPipeline(seq, "tpose_naive_cmp", {"mvs.enabled=false"}) / "summary.json");
+  const MvsAndNaiveRuns r = RunBoth("tpose");
+  const Json& with = r.mvs_summary;
+  const Json& without = r.naive_summary;
   // The all-joint truth error within 2 mm (median) and 5 mm (p90) of the
-  // naive graph's: a few voxels' worth of landmark noise, a tenth of the
-  // 2-3 cm errors themselves (the quantile resolution is 0.1 mm).
+  // naive graph's: a tenth of the 2-5 cm errors themselves (the quantile
+  // resolution is 0.1 mm).
   EXPECT_LE(with["error_truth_m"]["median"].AsNumber(),
             without["error_truth_m"]["median"].AsNumber() + 0.002);
   EXPECT_LE(with["error_truth_m"]["p90"].AsNumber(),
