@@ -8,6 +8,8 @@
 #include <set>
 
 #include "mkpose/eval/json.h"
+#include "mkpose/eval/report.h"
+#include "mkpose/eval/results_io.h"
 #include "mkpose/geometry/body.h"
 #include "mkpose/io/recording.h"
 #include "mkpose/io/sequence.h"
@@ -51,6 +53,91 @@ TEST(Pipeline, TPoseWithinTheIssuesErrorBounds) {
   EXPECT_EQ(static_cast<int>(sets_seen.size()), frame_sets);
   EXPECT_GE(summary["frame_sets_with_posture"].AsNumber(), 0.8 * frame_sets);
   EXPECT_EQ(summary["frame_sets_initialisation"].AsNumber(), 1);
+}
+
+// landmarks.csv and summary.json's landmarks block score the landmark stage
+// against the truth. In the T-pose every landmark is found in nearly every
+// frame set, each primary lies on its own limb end, and each ring centres
+// within 5 cm of its truth joint (those lie on the body surface: FORMAT.md).
+// The table and the block agree, and a ring's distance is given exactly when
+// the ring exists (used or gated), a primary's side exactly when it is used.
+TEST(Pipeline, LandmarksAreScoredAgainstTheTruth) {
+  const fs::path seq = SyntheticSequence("tpose", 3.0);
+  const fs::path out = RunPipeline(seq, "tpose_landmarks");
+  const Json summary = ReadJsonFile(out / "summary.json");
+  const Json& lm = summary["landmarks"];
+  ASSERT_TRUE(lm.is_object());
+  const auto rows = ReadCsv(out / "landmarks.csv");
+  ASSERT_GT(rows.size(), 1u);
+  const auto frames = ReadCsv(out / "frames.csv");
+  const int status = Column(frames[0], "status");
+  size_t subject_rows = 0;
+  for (size_t r = 1; r < frames.size(); ++r)
+    subject_rows += frames[r][status] != "no_human";
+  EXPECT_EQ(rows.size() - 1, subject_rows);
+  const char* primaries[] = {"Head", "LHand", "RHand", "LFoot", "RFoot"};
+  const char* secondaries[] = {"Neck",   "LWrist", "LElbow", "RWrist", "RElbow",
+                               "LAnkle", "LKnee",  "RAnkle", "RKnee"};
+  auto check = [&](const std::string& name, bool primary) {
+    SCOPED_TRACE(name);
+    const Json& e = lm[name];
+    ASSERT_TRUE(e.is_object());
+    EXPECT_GE(e["used_pct"].AsNumber(), 95.0);
+    if (primary)
+      EXPECT_GE(e["on_truth_pct"].AsNumber(), 95.0);
+    else
+      EXPECT_LE(e["truth_m"]["median"].AsNumber(), 0.05);
+    const int state = Column(rows[0], name);
+    const int extra = Column(rows[0], name + (primary ? "_on_truth" : "_truth_m"));
+    ASSERT_GE(state, 0);
+    ASSERT_GE(extra, 0);
+    int sought = 0, used = 0;
+    for (size_t r = 1; r < rows.size(); ++r) {
+      const std::string& st = rows[r][state];
+      EXPECT_TRUE(st.empty() || st == "used" || st == "gated" || st == "none") << st;
+      EXPECT_TRUE(!primary || st != "gated");
+      sought += !st.empty();
+      used += st == "used";
+      const bool has_extra = !rows[r][extra].empty();
+      EXPECT_EQ(has_extra, primary ? st == "used" : st == "used" || st == "gated")
+          << "row " << r << ": " << st << " with '" << rows[r][extra] << "'";
+    }
+    EXPECT_EQ(sought, e["sought"].AsNumber());
+    EXPECT_NEAR(100.0 * used / sought, e["used_pct"].AsNumber(), 0.01);
+  };
+  for (const char* p : primaries) check(p, true);
+  for (const char* s : secondaries) check(s, false);
+  EXPECT_NE(ReadFile(out / "report.md").find("## Landmarks"), std::string::npos);
+  // `mkpose report` reads the same block back: one row per landmark.
+  const std::vector<ReportTable> tables = ReportTables(ReadResultsFolder(out));
+  const ReportTable* table = nullptr;
+  for (const ReportTable& t : tables)
+    if (t.title.rfind("Landmarks", 0) == 0) table = &t;
+  ASSERT_NE(table, nullptr);
+  ASSERT_EQ(table->rows.size(), 14u);
+  EXPECT_EQ(table->rows[7][0], "LElbow");
+  char used[32];
+  std::snprintf(used, sizeof(used), "%.1f", lm["LElbow"]["used_pct"].AsNumber());
+  EXPECT_EQ(table->rows[7][1], used);
+  EXPECT_EQ(table->rows[1][2], "-");  // no gate for a primary
+}
+
+// Where the forearms cross on the chest (arms_cross) the elbow rings slide onto
+// the torso and the other arm; the tracking gate (posture.
+// max_arm_secondary_jump_m) drops those and keeps the ones on the elbow:
+// the gated rings lie far from the true elbows, the used ones near them.
+TEST(Pipeline, LandmarksShowTheGateDroppingSlidElbowRings) {
+  const fs::path seq = SyntheticSequence("arms_cross", 3.0);
+  const fs::path out = RunPipeline(seq, "arms_cross_landmarks");
+  const Json lm = ReadJsonFile(out / "summary.json")["landmarks"];
+  for (const char* elbow : {"LElbow", "RElbow"}) {
+    SCOPED_TRACE(elbow);
+    const Json& e = lm[elbow];
+    ASSERT_TRUE(e.is_object());
+    EXPECT_GT(e["gated_pct"].AsNumber(), 5.0);
+    EXPECT_GT(e["gated_truth_m"]["median"].AsNumber(), 0.15);
+    EXPECT_LT(e["truth_m"]["median"].AsNumber(), 0.05);
+  }
 }
 
 // views/landmarks.csv and votes.csv: what the fit and the vote were given at
@@ -164,7 +251,7 @@ TEST(Pipeline, ByteIdenticalTablesForAnyThreadCountAndRun) {
   const fs::path b = RunPipeline(seq, "det_t2", {}, 2);
   const fs::path c = RunPipeline(seq, "det_t2_again", {}, 2);
   for (const fs::path& other : {b, c}) {
-    for (const char* f : {"joints.csv", "graph.csv", "labels.csv"})
+    for (const char* f : {"joints.csv", "graph.csv", "labels.csv", "landmarks.csv"})
       EXPECT_EQ(ReadFile(a / f), ReadFile(other / f)) << f << " differs in " << other;
     EXPECT_EQ(FramesWithoutTimings(a / "frames.csv"), FramesWithoutTimings(other / "frames.csv"));
     EXPECT_EQ(SummaryWithoutTimings(a / "summary.json"),

@@ -54,6 +54,34 @@ enum Stage : int {
 };
 const char* StageName(int stage);  // "decode", ..., "refine"
 
+// The tracker's landmarks in one frame set (landmarks.csv), primaries then
+// secondaries in geodesic/landmarks.h's orders. A landmark is used (a target
+// of the fit), gated (a secondary ring found but dropped by the tracking gate,
+// posture.max_secondary_jump_m / max_arm_secondary_jump_m), none (not found),
+// or not sought (no T-pose seen yet, empty blob).
+constexpr int kRecordPrimaries = 5, kRecordSecondaries = 9;
+enum class LandmarkState : int8_t { kNotSought = -1, kNone = 0, kGated = 1, kUsed = 2 };
+const char* LandmarkStateName(LandmarkState s);  // "", "none", "gated", "used"
+using LandmarkStates = std::array<LandmarkState, kRecordPrimaries + kRecordSecondaries>;
+inline LandmarkStates NotSoughtLandmarks() {
+  LandmarkStates s;
+  s.fill(LandmarkState::kNotSought);
+  return s;
+}
+struct LandmarkRecord {
+  LandmarkStates state = NotSoughtLandmarks();
+  // A used or gated ring's centroid to the truth joint it stands for
+  // (truth/joints.csv), m; NaN without truth or ring.
+  std::array<double, kRecordSecondaries> secondary_truth_m;
+  // A used primary: 1 when its point's truth label is its own subject's limb
+  // end (Head, LHand, ...), 0 when another part or subject, -1 not known.
+  std::array<int8_t, kRecordPrimaries> primary_on_truth;
+  LandmarkRecord() {
+    secondary_truth_m.fill(std::numeric_limits<double>::quiet_NaN());
+    primary_on_truth.fill(-1);
+  }
+};
+
 struct SubjectRecord {
   std::string subject;     // Vicon subject name, or "track<id>"
   int subject_index = -1;  // index in the sequence's subjects, -1 unmatched
@@ -81,6 +109,7 @@ struct SubjectRecord {
   LabelTruth previous_truth;
   // Where the vote's wrong votes came from (not scored without truth).
   VoteTruth vote_sources;
+  LandmarkRecord landmarks;
 
   SubjectRecord() {
     error_vicon_m.fill(std::numeric_limits<double>::quiet_NaN());

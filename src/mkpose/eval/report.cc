@@ -339,6 +339,31 @@ ReportTable LabelSegmentsTable(const ResultsFolder& r) {
   return t;
 }
 
+// The landmark stage per landmark (summary.json landmarks; runs that sought
+// landmarks): how often each was used or its ring gated, the rings' distance
+// to their truth joints, the primaries on their own limb end.
+ReportTable LandmarksTable(const ResultsFolder& r) {
+  ReportTable t;
+  t.title = "Landmarks (summary.json)";
+  t.header = {"landmark",
+              "used (%)",
+              "gated (%)",
+              "ring to truth joint, median / p90 (m)",
+              "gated ring to truth joint, median (m)",
+              "on its limb end (%)"};
+  for (const auto& [name, e] : r.summary["landmarks"].items()) {
+    const std::string k = "landmarks." + name + ".";
+    const double p90 = r.Figure(k + "truth_m.p90");
+    t.rows.push_back({name, Fmt("%.1f", r.Figure(k + "used_pct")),
+                      Fmt("%.1f", r.Figure(k + "gated_pct")),
+                      Fmt("%.3f", r.Figure(k + "truth_m.median")) +
+                          (std::isnan(p90) ? "" : " / " + Fmt("%.3f", p90)),
+                      Fmt("%.3f", r.Figure(k + "gated_truth_m.median")),
+                      Fmt("%.1f", r.Figure(k + "on_truth_pct"))});
+  }
+  return t;
+}
+
 std::vector<ReportTable> ReportTables(const ResultsFolder& r) {
   std::vector<ReportTable> tables = {Headline(r), Outcomes(r), Joints(r)};
   if (r.has_latency) tables.push_back(Latency(r));
@@ -346,6 +371,7 @@ std::vector<ReportTable> ReportTables(const ResultsFolder& r) {
   if (r.has_labels) tables.push_back(LabelsTable(r));
   if (!std::isnan(r.Figure("labels.truth_correct_pct")))
     tables.push_back(LabelSegmentsTable(r));
+  if (r.summary["landmarks"].is_object()) tables.push_back(LandmarksTable(r));
   return tables;
 }
 

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "mkpose/eval/json.h"
+#include "mkpose/geodesic/landmarks.h"
 #include "mkpose/util/error.h"
 
 namespace mkpose {
@@ -63,6 +64,24 @@ double Pct(int64_t num, int64_t den) {
 
 }  // namespace
 
+const char* LandmarkStateName(LandmarkState s) {
+  switch (s) {
+    case LandmarkState::kNotSought:
+      return "";
+    case LandmarkState::kNone:
+      return "none";
+    case LandmarkState::kGated:
+      return "gated";
+    case LandmarkState::kUsed:
+      return "used";
+  }
+  return "?";
+}
+
+std::string ResultsWriter::LandmarkName(int l) const {
+  return l < kRecordPrimaries ? PrimaryName(l) : SecondaryName(l - kRecordPrimaries);
+}
+
 const char* StageName(int stage) {
   return stage >= 0 && stage < kNumStages ? kStageNames[stage] : "?";
 }
@@ -94,6 +113,15 @@ ResultsWriter::ResultsWriter(const fs::path& dir, const ResultsHeader& header, b
   frames_ << ",naive_edges,refined_edges";
   for (int s = 0; s < kNumStages; ++s) frames_ << ",ms_" << kStageNames[s];
   frames_ << ",ms_total\n";
+  landmarks_ = OpenOut(partial_ / "landmarks.csv");
+  landmarks_ << "frame_set,subject";
+  for (int l = 0; l < kRecordPrimaries + kRecordSecondaries; ++l)
+    landmarks_ << ',' << LandmarkName(l);
+  for (int k = 0; k < kRecordSecondaries; ++k)
+    landmarks_ << ',' << SecondaryName(k) << "_truth_m";
+  for (int p = 0; p < kRecordPrimaries; ++p)
+    landmarks_ << ',' << PrimaryName(p) << "_on_truth";
+  landmarks_ << '\n';
   if (header_.mvs_enabled && header_.mvs_available) {
     graph_ = OpenOut(partial_ / "graph.csv");
     graph_ << "frame_set,subject,naive_edges,refined_edges,rejected_a,rejected_b,rejected_c,"
@@ -113,6 +141,7 @@ ResultsWriter::~ResultsWriter() {
     frames_.close();
     graph_.close();
     labels_.close();
+    landmarks_.close();
     std::error_code ec;
     fs::remove_all(partial_, ec);
   }
@@ -190,6 +219,32 @@ void ResultsWriter::Add(const FrameRecord& r) {
         }
       }
     }
+    {
+      const LandmarkRecord& lm = s.landmarks;
+      landmarks_ << r.frame_set << ',' << s.subject;
+      for (LandmarkState st : lm.state) landmarks_ << ',' << LandmarkStateName(st);
+      for (double d : lm.secondary_truth_m) landmarks_ << ',' << F6(d);
+      for (int8_t o : lm.primary_on_truth)
+        landmarks_ << ',' << (o < 0 ? "" : o ? "1" : "0");
+      landmarks_ << '\n';
+      for (int l = 0; l < kRecordPrimaries + kRecordSecondaries; ++l) {
+        const LandmarkState st = lm.state[l];
+        if (st == LandmarkState::kNotSought) continue;
+        LandmarkSums& sum = landmark_sums_[l];
+        ++sum.sought;
+        sum.used += st == LandmarkState::kUsed;
+        sum.gated += st == LandmarkState::kGated;
+        if (l < kRecordPrimaries) {
+          if (lm.primary_on_truth[l] >= 0) {
+            ++sum.truth_known;
+            sum.on_truth += lm.primary_on_truth[l];
+          }
+        } else if (std::isfinite(lm.secondary_truth_m[l - kRecordPrimaries])) {
+          (st == LandmarkState::kUsed ? sum.used_truth_m : sum.gated_truth_m)
+              .Add(lm.secondary_truth_m[l - kRecordPrimaries]);
+        }
+      }
+    }
     if (graph_.is_open() && s.naive_edges >= 0 && s.refined_edges >= 0) {
       graph_ << r.frame_set << ',' << s.subject << ',' << s.naive_edges << ',' << s.refined_edges
              << ',' << I(s.rejected_a) << ',' << I(s.rejected_b) << ',' << I(s.rejected_c)
@@ -251,6 +306,7 @@ void ResultsWriter::Add(const FrameRecord& r) {
   }
   if (any_posture) ++with_posture_;
   if (!frames_) throw InputError(partial_ / "frames.csv", "could not be written");
+  if (!landmarks_) throw InputError(partial_ / "landmarks.csv", "could not be written");
 }
 
 std::string ResultsWriter::ConfigYaml() const {
@@ -411,6 +467,34 @@ std::string ResultsWriter::SummaryJson(double wall_seconds) const {
   } else {
     j.Set("labels", Json());
   }
+  // Per landmark, over the frame sets that sought landmarks; null where
+  // nothing was sought. Secondary rings against their truth joints, primaries
+  // on their own limb end (null without truth).
+  bool any_sought = false;
+  for (const LandmarkSums& sum : landmark_sums_)
+    any_sought = any_sought || sum.sought > 0;
+  if (any_sought) {
+    Json lj = Json::Object();
+    for (int l = 0; l < kRecordPrimaries + kRecordSecondaries; ++l) {
+      const LandmarkSums& sum = landmark_sums_[l];
+      Json e = Json::Object();
+      e.Set("sought", sum.sought);
+      e.Set("used_pct", Json::NumberOrNull(Pct(sum.used, sum.sought)));
+      if (l < kRecordPrimaries) {
+        e.Set("on_truth_pct", sum.truth_known > 0
+                                  ? Json::NumberOrNull(Pct(sum.on_truth, sum.truth_known))
+                                  : Json());
+      } else {
+        e.Set("gated_pct", Json::NumberOrNull(Pct(sum.gated, sum.sought)));
+        e.Set("truth_m", header_.has_truth ? StatsJson(sum.used_truth_m) : Json());
+        e.Set("gated_truth_m", header_.has_truth ? StatsJson(sum.gated_truth_m) : Json());
+      }
+      lj.Set(LandmarkName(l), e);
+    }
+    j.Set("landmarks", lj);
+  } else {
+    j.Set("landmarks", Json());
+  }
   return j.Dump(2) + "\n";
 }
 
@@ -543,6 +627,40 @@ std::string ResultsWriter::ReportMd(double wall_seconds) const {
       s << line;
     }
   }
+  bool any_sought = false;
+  for (const LandmarkSums& sum : landmark_sums_)
+    any_sought = any_sought || sum.sought > 0;
+  if (any_sought) {
+    // How the landmark stage fares: a limb whose landmark is often missing,
+    // gated or on the wrong part is where the fit has least to go on.
+    s << "\n## Landmarks (sec. 2)\n\n"
+         "| landmark | used (%) | gated (%) | used ring to truth joint, median / p90 (m) "
+         "| "
+         "gated ring to truth joint, median (m) | on its limb end (%) |\n"
+         "|---|---|---|---|---|---|\n";
+    auto num = [&](double v, const char* fmt) {
+      if (!std::isfinite(v)) return std::string("-");
+      char b[64];
+      std::snprintf(b, sizeof(b), fmt, v);
+      return std::string(b);
+    };
+    for (int l = 0; l < kRecordPrimaries + kRecordSecondaries; ++l) {
+      const LandmarkSums& sum = landmark_sums_[l];
+      const bool primary = l < kRecordPrimaries;
+      const StreamingStats& u = sum.used_truth_m;
+      const StreamingStats& g = sum.gated_truth_m;
+      s << "| " << LandmarkName(l) << " | " << num(Pct(sum.used, sum.sought), "%.1f")
+        << " | " << (primary ? "-" : num(Pct(sum.gated, sum.sought), "%.1f")) << " | "
+        << (u.count()
+                ? num(u.Quantile(0.5), "%.3f") + " / " + num(u.Quantile(0.9), "%.3f")
+                : "-")
+        << " | " << (g.count() ? num(g.Quantile(0.5), "%.3f") : "-") << " | "
+        << (primary && sum.truth_known > 0
+                ? num(Pct(sum.on_truth, sum.truth_known), "%.1f")
+                : "-")
+        << " |\n";
+    }
+  }
   s << "\n## Per joint (m)\n\n```\n" << TerminalTable() << "```\n";
   s << "\n## Latency per stage (ms)\n\n```\n" << LatencyCsv() << "```\n";
   return s.str();
@@ -552,6 +670,8 @@ std::string ResultsWriter::Finish(double wall_seconds) {
   frames_.close();
   if (graph_.is_open()) graph_.close();
   if (labels_.is_open()) labels_.close();
+  landmarks_.close();
+  if (!landmarks_) throw InputError(partial_ / "landmarks.csv", "could not be written");
   WriteText(partial_ / "joints.csv", JointsCsv());
   WriteText(partial_ / "latency.csv", LatencyCsv());
   WriteText(partial_ / "report.md", ReportMd(wall_seconds));

@@ -1,5 +1,5 @@
 // Writes a results folder (docs/RESULTS.md) while the sequence streams by:
-// frames.csv, graph.csv and labels.csv a row at a time; joints.csv,
+// frames.csv, graph.csv, labels.csv and landmarks.csv a row at a time; joints.csv,
 // latency.csv, summary.json and report.md at the end from streaming
 // statistics, so memory does not grow with the sequence. Everything goes to
 // DIR.partial/, renamed to DIR/ by Finish(); a writer destroyed without
@@ -67,7 +67,7 @@ class ResultsWriter {
 
   std::filesystem::path dir_, partial_;
   ResultsHeader header_;
-  std::ofstream frames_, graph_, labels_;
+  std::ofstream frames_, graph_, labels_, landmarks_;
   bool finished_ = false;
   std::vector<std::string> subject_order_;
   std::map<std::string, SubjectStats> subjects_;
@@ -99,6 +99,17 @@ class ResultsWriter {
   };
   VoteSums vote_sources_;
   std::array<int64_t, kNumSegments> segment_known_{}, segment_correct_{};
+  // Per landmark (primaries then secondaries), over the frame sets that
+  // sought them: how often used / gated, the rings' distances to their truth
+  // joints (used and gated apart), the used primaries on their own limb end.
+  struct LandmarkSums {
+    int64_t sought = 0, used = 0, gated = 0, truth_known = 0, on_truth = 0;
+    // A ring is on the body: 2 m bounds it (a farther one counts in the last
+    // bin), at 0.1 mm, in 80 kB each instead of the default range's 400 kB.
+    StreamingStats used_truth_m{2.0, 1e-4}, gated_truth_m{2.0, 1e-4};
+  };
+  std::array<LandmarkSums, kRecordPrimaries + kRecordSecondaries> landmark_sums_;
+  std::string LandmarkName(int l) const;
 };
 
 }  // namespace mkpose

@@ -31,6 +31,15 @@ const char* SecondaryName(int l) {
   return l >= 0 && l < kNumSecondary ? kSecondaryNames[l] : "?";
 }
 int PrimaryOfSecondary(int s) { return kPrimaryOf[s]; }
+int PrimarySegment(int p) {
+  constexpr int kSegment[kNumPrimary] = {kHead, kLHand, kRHand, kLFoot, kRFoot};
+  return kSegment[p];
+}
+int SecondaryJoint(int s) {
+  constexpr int kJoint[kNumSecondary] = {kJNeck,   kJLWrist, kJLElbow, kJRWrist, kJRElbow,
+                                         kJLAnkle, kJLKnee,  kJRAnkle, kJRKnee};
+  return kJoint[s];
+}
 
 bool TPoseOptions::Check(std::string* why) const {
   MKPOSE_CHECK_OPTION_GT(min_height_m, 0.0);

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "mkpose/geodesic/graph.h"
+#include "mkpose/geometry/body.h"
 
 namespace mkpose {
 
@@ -34,6 +35,11 @@ const char* PrimaryName(int l);    // "Head", "LHand", ...
 const char* SecondaryName(int l);  // "Neck", "LWrist", ...
 // The primary landmark a secondary one is measured from (Neck: Head, ...).
 int PrimaryOfSecondary(int secondary);
+// What a landmark stands for in the truth (landmarks.csv): the body segment
+// whose end a primary landmark is (kHead, kLHand, ...) and the joint a
+// secondary landmark's ring centres on (kJNeck, kJLWrist, ...).
+int PrimarySegment(int primary);
+int SecondaryJoint(int secondary);
 
 // T-pose recognition (sec. 2: "arms are out the side and slightly offset to the
 // front for left-right side disambiguation"). Ratios are of the height H =

@@ -615,6 +615,25 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
     so.fit_iterations = est.fit.iterations;
     so.fit_cost = est.fit.final_cost;
     if (est.has_posture) so.capsules.assign(est.capsules.begin(), est.capsules.end());
+    static_assert(kRecordPrimaries == kNumPrimary && kRecordSecondaries == kNumSecondary);
+    so.landmarks_sought = est.landmarks_sought;
+    so.primary_truth_label.fill(-1);
+    for (int p = 0; p < kNumPrimary; ++p) {
+      const int v = est.primary_vertex[p];
+      so.landmark_state[p] = !est.landmarks_sought ? LandmarkState::kNotSought
+                             : v >= 0              ? LandmarkState::kUsed
+                                                   : LandmarkState::kNone;
+      if (v >= 0 && static_cast<size_t>(v) < truth.size())
+        so.primary_truth_label[p] = truth[v];
+    }
+    for (int k = 0; k < kNumSecondary; ++k) {
+      so.landmark_state[kNumPrimary + k] =
+          !est.landmarks_sought          ? LandmarkState::kNotSought
+          : est.secondary_vertex[k] >= 0 ? LandmarkState::kUsed
+          : est.secondary_gated[k]       ? LandmarkState::kGated
+                                         : LandmarkState::kNone;
+      so.secondary_position[k] = est.secondary_position[k];
+    }
 
     // The feedback loop: this blob and posture label the next frame set's.
     if (mvs_on && set != nullptr) {
