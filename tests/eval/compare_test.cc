@@ -107,6 +107,42 @@ TEST(Compare, CountsAndPercentagesUseRelativeTolerance) {
             Verdict::kBetter);
 }
 
+// summary.json's landmarks block: a landmark found less often, given to the
+// wrong part more often or whose ring lies farther from its truth joint is
+// worse; how often a ring is gated only changed. A baseline without the
+// block (made before it existed) only misses it; a candidate without it has
+// stopped scoring its rings, which is a regression like any error figure
+// that stops being evaluated.
+TEST(Compare, LandmarkFiguresHaveDirections) {
+  FixtureSpec b;
+  b.landmark_used_pct = 100;
+  FixtureSpec c = b;
+  EXPECT_EQ(Find(CompareFixtures(b, c), "landmarks.LElbow.truth_m.median").verdict,
+            Verdict::kSame);
+  c.landmark_used_pct = 70;  // -30 %: beyond 10 %
+  c.on_truth_pct = 60;
+  c.ring_truth_m = 0.030;  // +15 mm: beyond 5 mm
+  CompareResult r = CompareFixtures(b, c);
+  EXPECT_TRUE(r.regression);
+  EXPECT_EQ(Find(r, "landmarks.LHand.used_pct").verdict, Verdict::kWorse);
+  EXPECT_EQ(Find(r, "landmarks.LHand.on_truth_pct").verdict, Verdict::kWorse);
+  EXPECT_EQ(Find(r, "landmarks.LElbow.truth_m.median").verdict, Verdict::kWorse);
+  EXPECT_EQ(Find(r, "landmarks.LElbow.truth_m.p90").verdict, Verdict::kWorse);
+  EXPECT_EQ(Find(r, "landmarks.LElbow.gated_pct").verdict, Verdict::kChanged);
+  // The other way round the same figures are better.
+  CompareResult back = CompareFixtures(c, b);
+  EXPECT_FALSE(back.regression);
+  EXPECT_EQ(Find(back, "landmarks.LHand.used_pct").verdict, Verdict::kBetter);
+  EXPECT_EQ(Find(back, "landmarks.LElbow.truth_m.median").verdict, Verdict::kBetter);
+  FixtureSpec none;  // no landmarks block
+  CompareResult older = CompareFixtures(none, b);
+  EXPECT_EQ(Find(older, "landmarks.LHand.used_pct").verdict, Verdict::kMissing);
+  EXPECT_FALSE(older.regression) << FormatCompareText(older, "base", "cand");
+  CompareResult stopped = CompareFixtures(b, none);
+  EXPECT_EQ(Find(stopped, "landmarks.LElbow.truth_m.median").verdict, Verdict::kMissing);
+  EXPECT_TRUE(stopped.regression);
+}
+
 TEST(Compare, TimingsAreInformationalUnlessAsked) {
   FixtureSpec slow;
   slow.fps = 2.0;

@@ -29,6 +29,12 @@ struct FixtureSpec {
   double invalid_refined_pct = 3.0;
   double unambiguous_pct = 61.0;
   double tie_pct = 13.0;
+  // summary.json's landmarks block (LHand and LElbow only) when used_pct >= 0:
+  // both used this often, LHand on its own hand on_truth_pct of it, LElbow's
+  // ring ring_truth_m from its truth joint (median; p90 + 0.01).
+  double landmark_used_pct = -1;
+  double on_truth_pct = 95.0;
+  double ring_truth_m = 0.015;
   bool views = false;  // views/ with points, edges, skeleton, overlay_k0 (+ a PNG)
   std::vector<std::pair<std::string, std::string>> options = {
       {"cloud.voxel.leaf_size_m", "0.03"}, {"mvs.enabled", "true"}};

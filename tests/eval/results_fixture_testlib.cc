@@ -329,6 +329,24 @@ void WriteFixtureResults(const fs::path& dir, const FixtureSpec& spec) {
     s.Set("graph", Json());
     s.Set("labels", Json());
   }
+  if (spec.landmark_used_pct >= 0) {
+    Json lm = Json::Object();
+    Json hand = Json::Object();
+    hand.Set("sought", spec.frame_sets_with_posture);
+    hand.Set("used_pct", Json::Fixed(spec.landmark_used_pct, 6));
+    hand.Set("on_truth_pct", Json::Fixed(spec.on_truth_pct, 6));
+    lm.Set("LHand", hand);
+    Json elbow = Json::Object();
+    elbow.Set("sought", spec.frame_sets_with_posture);
+    elbow.Set("used_pct", Json::Fixed(spec.landmark_used_pct, 6));
+    elbow.Set("gated_pct", Json::Fixed(100 - spec.landmark_used_pct, 6));
+    elbow.Set("truth_m", Stats(spec.ring_truth_m, spec.ring_truth_m + 0.01));
+    elbow.Set("gated_truth_m", Stats(0.25, 0.3));
+    lm.Set("LElbow", elbow);
+    s.Set("landmarks", lm);
+  } else {
+    s.Set("landmarks", Json());
+  }
   WriteText(dir / "summary.json", s.Dump(2) + "\n");
 }
 

@@ -223,6 +223,28 @@ bool FigureTraits(const std::string& name, FigureKind* kind, Direction* directio
       return true;
     }
   }
+  // summary.json landmarks.<landmark>.<figure> (docs/RESULTS.md): a landmark
+  // found more often, or on its own part, is better; its ring nearer the
+  // truth joint too. How often a ring is gated has no better direction (the
+  // gate dropping a slid ring is right).
+  if (name.rfind("landmarks.", 0) == 0) {
+    if (EndsWith(name, ".used_pct") || EndsWith(name, ".on_truth_pct")) {
+      *kind = FigureKind::kPercent;
+      *direction = Direction::kHigher;
+      return true;
+    }
+    if (EndsWith(name, ".gated_pct")) {
+      *kind = FigureKind::kPercent;
+      *direction = Direction::kNone;
+      return true;
+    }
+    if (name.find(".gated_truth_m.") == std::string::npos &&
+        (EndsWith(name, ".truth_m.median") || EndsWith(name, ".truth_m.p90"))) {
+      *kind = FigureKind::kError;
+      *direction = Direction::kLower;
+      return true;
+    }
+  }
   // joints.csv: <subject>.<joint>.<column>
   if (EndsWith(name, "_m")) {
     *kind = FigureKind::kError;
@@ -286,6 +308,20 @@ CompareResult CompareResults(const ResultsFolder& base, const ResultsFolder& can
     std::string n = "subjects." + s + ".frame_sets_with_posture";
     pending.push_back({n, false, base.Figure(n), cand.Figure(n)});
   }
+  // Per landmark, in the order of the base's block then any only the
+  // candidate has: primaries' use and side, secondaries' use, gating and ring
+  // distance (null figures are skipped below).
+  std::vector<std::string> landmarks;
+  for (const ResultsFolder* r : {&base, &cand})
+    for (const auto& kv : r->summary["landmarks"].items())
+      if (std::find(landmarks.begin(), landmarks.end(), kv.first) == landmarks.end())
+        landmarks.push_back(kv.first);
+  for (const std::string& l : landmarks)
+    for (const char* f :
+         {"used_pct", "on_truth_pct", "gated_pct", "truth_m.median", "truth_m.p90"}) {
+      const std::string n = "landmarks." + l + "." + f;
+      pending.push_back({n, false, base.Figure(n), cand.Figure(n)});
+    }
   auto joint_value = [](const ResultsFolder& r, const std::string& subject,
                         const std::string& joint, double JointRow::*field) {
     for (const JointRow& j : r.joints)
