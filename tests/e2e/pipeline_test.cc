@@ -138,6 +138,37 @@ TEST(Pipeline, LandmarksShowTheGateDroppingSlidElbowRings) {
     EXPECT_GT(e["gated_truth_m"]["median"].AsNumber(), 0.15);
     EXPECT_LT(e["truth_m"]["median"].AsNumber(), 0.05);
   }
+  // views/landmarks.csv of a frame set whose left elbow ring was gated shows
+  // where that ring lay, at one of the blob's points, and not as a target.
+  const auto rows = ReadCsv(out / "landmarks.csv");
+  const int elbow = Column(rows[0], "LElbow");
+  std::string gated_set;
+  for (size_t r = 1; r < rows.size() && gated_set.empty(); ++r)
+    if (rows[r][elbow] == "gated") gated_set = rows[r][0];
+  ASSERT_FALSE(gated_set.empty());
+  const fs::path view = fs::path(MKPOSE_TEST_DATA_DIR) / "runs" / "arms_cross_gated_view";
+  fs::remove_all(view);
+  std::string output;
+  ASSERT_EQ(RunMkpose("run " + seq.string() + " --out " + view.string() +
+                          " --quiet --set eval.view_frame_set=" + gated_set,
+                      &output),
+            0)
+      << output;
+  const auto marks = ReadCsv(view / "views" / "landmarks.csv");
+  const auto points = ReadCsv(view / "views" / "points.csv");
+  int gated = 0, targets = 0;
+  for (size_t r = 1; r < marks.size(); ++r) {
+    if (marks[r][2] != "LElbow") continue;
+    gated += marks[r][1] == "gated";
+    targets += marks[r][1] == "secondary";
+    if (marks[r][1] == "gated") {
+      const int v = std::stoi(marks[r][3]);
+      EXPECT_GE(v, 0);
+      EXPECT_LT(v, static_cast<int>(points.size()) - 1);
+    }
+  }
+  EXPECT_EQ(gated, 1);
+  EXPECT_EQ(targets, 0);
 }
 
 // views/landmarks.csv and votes.csv: what the fit and the vote were given at

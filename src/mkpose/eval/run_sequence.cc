@@ -117,6 +117,12 @@ void WriteViews(const fs::path& dir, const FrameOutput& out, const FrameSet* set
       if (est.secondary_vertex[l] >= 0)
         landmark("secondary", SecondaryName(l), est.secondary_vertex[l],
                  est.secondary_position[l]);
+    // The rings the tracking gate dropped (landmarks.csv's "gated"): where a
+    // ring slid to, though the fit did not get it.
+    for (int l = 0; l < kNumSecondary; ++l)
+      if (est.secondary_gated[l])
+        landmark("gated", SecondaryName(l), est.gated_vertex[l],
+                 est.secondary_position[l]);
     if (!so.has_posture) continue;
     for (int j = 0; j < kNumJoints; ++j) {
       skeleton << name << ',' << JointName(j) << ',' << F6(so.joints[j].x()) << ','

@@ -364,6 +364,7 @@ void PostureTracker::Track(const std::vector<Eigen::Vector3f>& points, const Gra
                   .norm() > gate) {
         secondary.valid[s] = false;
         out->secondary_gated[s] = true;
+        out->gated_vertex[s] = secondary.vertex[s];
       }
     }
   }

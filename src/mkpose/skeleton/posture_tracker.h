@@ -106,9 +106,11 @@ struct PostureEstimate {
   // Whether this frame set sought landmarks (initialised, or tracked whatever
   // came of it); a secondary ring that was found but dropped by the tracking
   // gate (max_secondary_jump_m, max_arm_secondary_jump_m) is gated: its
-  // secondary_vertex is -1 and secondary_position is the dropped ring's.
+  // secondary_vertex is -1, gated_vertex and secondary_position the dropped
+  // ring's.
   bool landmarks_sought = false;
   std::array<bool, kNumSecondary> secondary_gated{};
+  std::array<int, kNumSecondary> gated_vertex{-1, -1, -1, -1, -1, -1, -1, -1, -1};
   FitSummary fit;
   double agex_ms = 0, landmarks_ms = 0, fit_ms = 0;  // compute times
 };
