@@ -246,26 +246,28 @@ class PreparedQueue {
   std::thread thread_;  // last: starts once the members above exist
 };
 
-// The landmarks' states with their truth: each used or gated ring's centroid
-// to the truth joint it stands for, each used primary's point on its own limb
-// end (truth label 16 * subject + segment) or not.
-LandmarkRecord LandmarkTruth(const SubjectOutput& so, const SkeletonSample& truth,
-                             int subject) {
+// The landmarks' states and, with the truth of the matched subject (`truth`
+// null or `subject` -1: none), each used or gated ring's centroid to the
+// truth joint it stands for, each used primary's point on its own limb end
+// (truth label 16 * subject + segment) or not.
+LandmarkRecord ScoreLandmarks(const SubjectOutput& so, const SkeletonSample* truth,
+                              int subject) {
   LandmarkRecord r;
   r.state = so.landmark_state;
+  if (truth == nullptr || subject < 0) return r;
   for (int p = 0; p < kRecordPrimaries; ++p) {
     const int label = so.primary_truth_label[p];
     if (r.state[p] == LandmarkState::kUsed && label > 0)
       r.primary_on_truth[p] = label == 16 * subject + PrimarySegment(p) ? 1 : 0;
   }
-  if (static_cast<size_t>(subject) >= truth.position.size()) return r;
+  if (static_cast<size_t>(subject) >= truth->position.size()) return r;
   for (int k = 0; k < kRecordSecondaries; ++k) {
     const LandmarkState st = r.state[kRecordPrimaries + k];
     const int joint = SecondaryJoint(k);
     if ((st == LandmarkState::kUsed || st == LandmarkState::kGated) &&
-        truth.visible[subject][joint])
+        truth->visible[subject][joint])
       r.secondary_truth_m[k] =
-          (so.secondary_position[k].cast<double>() - truth.position[subject][joint])
+          (so.secondary_position[k].cast<double>() - truth->position[subject][joint])
               .norm();
   }
   return r;
@@ -454,9 +456,7 @@ RunSummary RunSequence(const fs::path& sequence, const fs::path& out,
       sr.segment_correct = so.segment_correct;
       sr.previous_truth = so.previous_truth;
       sr.vote_sources = so.vote_sources;
-      sr.landmarks.state = so.landmark_state;
-      if (truth && subject_of[s] >= 0)
-        sr.landmarks = LandmarkTruth(so, ts, subject_of[s]);
+      sr.landmarks = ScoreLandmarks(so, truth ? &ts : nullptr, subject_of[s]);
       rec.subjects.push_back(std::move(sr));
     }
     writer.Add(rec);

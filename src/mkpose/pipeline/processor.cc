@@ -616,8 +616,6 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
     so.fit_cost = est.fit.final_cost;
     if (est.has_posture) so.capsules.assign(est.capsules.begin(), est.capsules.end());
     static_assert(kRecordPrimaries == kNumPrimary && kRecordSecondaries == kNumSecondary);
-    so.landmarks_sought = est.landmarks_sought;
-    so.primary_truth_label.fill(-1);
     for (int p = 0; p < kNumPrimary; ++p) {
       const int v = est.primary_vertex[p];
       so.landmark_state[p] = !est.landmarks_sought ? LandmarkState::kNotSought

@@ -84,11 +84,10 @@ struct SubjectOutput {
   // Where the vote's wrong votes came from: the previous blob's labels
   // (inherited) or a match across parts (spilled); scored as previous_truth.
   VoteTruth vote_sources;
-  // The tracker's landmarks (eval's LandmarkRecord is made from these):
-  // whether they were sought, each primary's and secondary's state, the
-  // secondary rings' centroids (used or gated), and each used primary's truth
-  // label (FORMAT.md's 16 * subject + segment; -1 unused or no truth).
-  bool landmarks_sought = false;
+  // The tracker's landmarks (eval's LandmarkRecord is made from these): each
+  // primary's and secondary's state, the secondary rings' centroids (used or
+  // gated), and each used primary's truth label (FORMAT.md's 16 * subject +
+  // segment; -1 unused or no truth).
   LandmarkStates landmark_state = NotSoughtLandmarks();
   std::array<Eigen::Vector3f, kRecordSecondaries> secondary_position{};
   std::array<int, kRecordPrimaries> primary_truth_label{-1, -1, -1, -1, -1};
