@@ -78,6 +78,12 @@ const char* LandmarkStateName(LandmarkState s) {
   return "?";
 }
 
+bool ResultsWriter::AnyLandmarkSought() const {
+  for (const LandmarkSums& sum : landmark_sums_)
+    if (sum.sought > 0) return true;
+  return false;
+}
+
 std::string ResultsWriter::LandmarkName(int l) const {
   return l < kRecordPrimaries ? PrimaryName(l) : SecondaryName(l - kRecordPrimaries);
 }
@@ -470,10 +476,7 @@ std::string ResultsWriter::SummaryJson(double wall_seconds) const {
   // Per landmark, over the frame sets that sought landmarks; null where
   // nothing was sought. Secondary rings against their truth joints, primaries
   // on their own limb end (null without truth).
-  bool any_sought = false;
-  for (const LandmarkSums& sum : landmark_sums_)
-    any_sought = any_sought || sum.sought > 0;
-  if (any_sought) {
+  if (AnyLandmarkSought()) {
     Json lj = Json::Object();
     for (int l = 0; l < kRecordPrimaries + kRecordSecondaries; ++l) {
       const LandmarkSums& sum = landmark_sums_[l];
@@ -627,10 +630,7 @@ std::string ResultsWriter::ReportMd(double wall_seconds) const {
       s << line;
     }
   }
-  bool any_sought = false;
-  for (const LandmarkSums& sum : landmark_sums_)
-    any_sought = any_sought || sum.sought > 0;
-  if (any_sought) {
+  if (AnyLandmarkSought()) {
     // How the landmark stage fares: a limb whose landmark is often missing,
     // gated or on the wrong part is where the fit has least to go on.
     s << "\n## Landmarks (sec. 2)\n\n"

@@ -110,6 +110,7 @@ class ResultsWriter {
   };
   std::array<LandmarkSums, kRecordPrimaries + kRecordSecondaries> landmark_sums_;
   std::string LandmarkName(int l) const;
+  bool AnyLandmarkSought() const;  // in any frame set: the block and table exist
 };
 
 }  // namespace mkpose
