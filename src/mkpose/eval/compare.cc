@@ -238,8 +238,8 @@ bool FigureTraits(const std::string& name, FigureKind* kind, Direction* directio
       *direction = Direction::kNone;
       return true;
     }
-    if (name.find(".gated_truth_m.") == std::string::npos &&
-        (EndsWith(name, ".truth_m.median") || EndsWith(name, ".truth_m.p90"))) {
+    // The used rings only: "gated_truth_m.median" does not end in ".truth_m.median".
+    if (EndsWith(name, ".truth_m.median") || EndsWith(name, ".truth_m.p90")) {
       *kind = FigureKind::kError;
       *direction = Direction::kLower;
       return true;

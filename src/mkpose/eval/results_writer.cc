@@ -58,6 +58,11 @@ Json StatsJson(const StreamingStats& s) {
   return j;
 }
 
+// Landmark l of a LandmarkRecord: primaries then secondaries.
+const char* LandmarkName(int l) {
+  return l < kRecordPrimaries ? PrimaryName(l) : SecondaryName(l - kRecordPrimaries);
+}
+
 double Pct(int64_t num, int64_t den) {
   return den > 0 ? std::round(1e4 * static_cast<double>(num) / den) / 1e2 : NAN;
 }
@@ -82,10 +87,6 @@ bool ResultsWriter::AnyLandmarkSought() const {
   for (const LandmarkSums& sum : landmark_sums_)
     if (sum.sought > 0) return true;
   return false;
-}
-
-std::string ResultsWriter::LandmarkName(int l) const {
-  return l < kRecordPrimaries ? PrimaryName(l) : SecondaryName(l - kRecordPrimaries);
 }
 
 const char* StageName(int stage) {

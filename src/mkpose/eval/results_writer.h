@@ -109,7 +109,6 @@ class ResultsWriter {
     StreamingStats used_truth_m{2.0, 1e-4}, gated_truth_m{2.0, 1e-4};
   };
   std::array<LandmarkSums, kRecordPrimaries + kRecordSecondaries> landmark_sums_;
-  std::string LandmarkName(int l) const;
   bool AnyLandmarkSought() const;  // in any frame set: the block and table exist
 };
 

@@ -120,7 +120,7 @@ void WriteViews(const fs::path& dir, const FrameOutput& out, const FrameSet* set
     // The rings the tracking gate dropped (landmarks.csv's "gated"): where a
     // ring slid to, though the fit did not get it.
     for (int l = 0; l < kNumSecondary; ++l)
-      if (est.secondary_gated[l])
+      if (est.gated_vertex[l] >= 0)
         landmark("gated", SecondaryName(l), est.gated_vertex[l],
                  est.secondary_position[l]);
     if (!so.has_posture) continue;

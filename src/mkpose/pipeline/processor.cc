@@ -616,19 +616,23 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
     so.fit_cost = est.fit.final_cost;
     if (est.has_posture) so.capsules.assign(est.capsules.begin(), est.capsules.end());
     static_assert(kRecordPrimaries == kNumPrimary && kRecordSecondaries == kNumSecondary);
+    // The tracker sought landmarks unless it has seen no T-pose yet or had no
+    // points (whatever came of the fit afterwards).
+    const bool sought = est.status != PostureStatus::kNotInitialised &&
+                        est.status != PostureStatus::kNoPoints;
     for (int p = 0; p < kNumPrimary; ++p) {
       const int v = est.primary_vertex[p];
-      so.landmark_state[p] = !est.landmarks_sought ? LandmarkState::kNotSought
-                             : v >= 0              ? LandmarkState::kUsed
-                                                   : LandmarkState::kNone;
+      so.landmark_state[p] = !sought  ? LandmarkState::kNotSought
+                             : v >= 0 ? LandmarkState::kUsed
+                                      : LandmarkState::kNone;
       if (v >= 0 && static_cast<size_t>(v) < truth.size())
         so.primary_truth_label[p] = truth[v];
     }
     for (int k = 0; k < kNumSecondary; ++k) {
       so.landmark_state[kNumPrimary + k] =
-          !est.landmarks_sought          ? LandmarkState::kNotSought
+          !sought                        ? LandmarkState::kNotSought
           : est.secondary_vertex[k] >= 0 ? LandmarkState::kUsed
-          : est.secondary_gated[k]       ? LandmarkState::kGated
+          : est.gated_vertex[k] >= 0     ? LandmarkState::kGated
                                          : LandmarkState::kNone;
       so.secondary_position[k] = est.secondary_position[k];
     }

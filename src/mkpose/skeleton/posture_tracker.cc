@@ -292,7 +292,6 @@ bool PostureTracker::Initialise(const std::vector<Eigen::Vector3f>& points,
   for (int p = 0; p < kNumPrimary; ++p)
     tpose_centre_distance_[p] = agex.centre_distance_m[tpose.vertex[p]];
   out->status = PostureStatus::kInitialised;
-  out->landmarks_sought = true;
   FillPosture(out);
   return true;
 }
@@ -363,13 +362,11 @@ void PostureTracker::Track(const std::vector<Eigen::Vector3f>& points, const Gra
           (secondary.position[s].cast<double>() - predicted.landmarks[kNumPrimary + s])
                   .norm() > gate) {
         secondary.valid[s] = false;
-        out->secondary_gated[s] = true;
         out->gated_vertex[s] = secondary.vertex[s];
       }
     }
   }
   out->landmarks_ms = watch.ElapsedMs();
-  out->landmarks_sought = true;
   CopyLandmarks(points, primary, secondary, out);
   if (assigned < options_.min_primary_landmarks) {
     out->status = PostureStatus::kLostLandmarks;

@@ -103,13 +103,9 @@ struct PostureEstimate {
   std::array<Eigen::Vector3f, kNumPrimary> primary_position;
   std::array<int, kNumSecondary> secondary_vertex{};  // -1: none
   std::array<Eigen::Vector3f, kNumSecondary> secondary_position;
-  // Whether this frame set sought landmarks (initialised, or tracked whatever
-  // came of it); a secondary ring that was found but dropped by the tracking
-  // gate (max_secondary_jump_m, max_arm_secondary_jump_m) is gated: its
-  // secondary_vertex is -1, gated_vertex and secondary_position the dropped
-  // ring's.
-  bool landmarks_sought = false;
-  std::array<bool, kNumSecondary> secondary_gated{};
+  // A secondary ring that was found but dropped by the tracking gate
+  // (max_secondary_jump_m, max_arm_secondary_jump_m): its secondary_vertex is
+  // -1, gated_vertex (else -1) and secondary_position are the dropped ring's.
   std::array<int, kNumSecondary> gated_vertex{-1, -1, -1, -1, -1, -1, -1, -1, -1};
   FitSummary fit;
   double agex_ms = 0, landmarks_ms = 0, fit_ms = 0;  // compute times
