@@ -105,6 +105,46 @@ TEST_F(Cli, CompareExitCodes) {
       << o.text;
 }
 
+TEST_F(Cli, CompareSetsOfRuns) {
+  fs::path root = ScratchDir("cli_compare_sets");
+  FixtureSpec worse;
+  worse.base_error_m = 0.160;
+  for (int k = 1; k <= 6; ++k) {
+    const std::string run = "seed" + std::to_string(k);
+    WriteFixtureResults(root / "base" / run, FixtureSpec());
+    WriteFixtureResults(root / "same" / run, FixtureSpec());
+    WriteFixtureResults(root / "worse" / run, worse);
+  }
+  Output o = Mkpose("compare " + Q(root / "base") + " " + Q(root / "same"));
+  EXPECT_EQ(o.status, 0) << o.text;
+  EXPECT_NE(o.text.find("6 pairs: seed1, seed2"), std::string::npos) << o.text;
+  EXPECT_NE(o.text.find("no regression"), std::string::npos) << o.text;
+  o = Mkpose("compare " + Q(root / "base") + " " + Q(root / "worse"));
+  EXPECT_EQ(o.status, 1) << o.text;
+  EXPECT_NE(o.text.find("REGRESSION"), std::string::npos) << o.text;
+  // Six of six worse is p = 1/32: a regression at 0.05, not at 0.01.
+  o = Mkpose("compare --alpha 0.01 " + Q(root / "base") + " " + Q(root / "worse"));
+  EXPECT_EQ(o.status, 0) << o.text;
+  o = Mkpose("compare --side-by-side " + Q(root / "base") + " " + Q(root / "worse"));
+  EXPECT_EQ(o.status, 1) << o.text;
+  EXPECT_NE(
+      o.text.find("| figure | base (mean of 6) | worse (mean) | delta | pairs +/=/- |"),
+      std::string::npos)
+      << o.text;
+  // A set against a single run, a bad level, an unpaired run: exit 1, named.
+  o = Mkpose("compare " + Q(root / "base") + " " + Q(root / "same" / "seed1"));
+  EXPECT_EQ(o.status, 1);
+  EXPECT_NE(o.text.find("is a set of runs"), std::string::npos) << o.text;
+  o = Mkpose("compare --alpha 1 " + Q(root / "base") + " " + Q(root / "same"));
+  EXPECT_EQ(o.status, 1);
+  EXPECT_NE(o.text.find("--alpha = 1 must be a number in (0, 1)"), std::string::npos)
+      << o.text;
+  fs::remove_all(root / "same" / "seed4");
+  o = Mkpose("compare " + Q(root / "base") + " " + Q(root / "same"));
+  EXPECT_EQ(o.status, 1);
+  EXPECT_NE(o.text.find("seed4"), std::string::npos) << o.text;
+}
+
 TEST_F(Cli, ReportWritesReportMdAndRefusesIncompleteFolders) {
   fs::path root = ScratchDir("cli_report");
   WriteFixtureResults(root / "run", FixtureSpec());

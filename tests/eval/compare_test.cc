@@ -230,5 +230,155 @@ TEST(Compare, GlobMatch) {
   EXPECT_FALSE(GlobMatch("a*b*c", "aXXbY"));
 }
 
+// Sets of runs: one baseline and one candidate results folder per "seed",
+// the candidate's Vicon errors shifted by shift_m[k] in run k.
+struct Sets {
+  fs::path base, cand;
+};
+Sets WriteSets(const std::vector<double>& shift_m, const std::string& name) {
+  const fs::path root = ScratchDir("compare_sets_" + name);
+  Sets s{root / "base", root / "cand"};
+  for (size_t k = 0; k < shift_m.size(); ++k) {
+    const std::string run = "seed" + std::to_string(k + 1);
+    FixtureSpec b, c;
+    c.base_error_m = b.base_error_m + shift_m[k];
+    WriteFixtureResults(s.base / run, b);
+    WriteFixtureResults(s.cand / run, c);
+  }
+  return s;
+}
+
+const SetFigureComparison& FindSet(const SetCompareResult& r, const std::string& name) {
+  for (const auto& f : r.figures)
+    if (f.name == name) return f;
+  static SetFigureComparison none;
+  ADD_FAILURE() << "no figure " << name;
+  return none;
+}
+
+TEST(CompareSets, SignTestIsTheExactBinomialTail) {
+  EXPECT_DOUBLE_EQ(SignTestP(0, 0), 1.0);
+  EXPECT_NEAR(SignTestP(5, 0), 2.0 / 32, 1e-12);
+  EXPECT_NEAR(SignTestP(0, 6), 2.0 / 64, 1e-12);
+  // 2 of 10 one way: 2 * (1 + 10 + 45) / 1024.
+  EXPECT_NEAR(SignTestP(2, 8), 112.0 / 1024, 1e-12);
+  EXPECT_NEAR(SignTestP(8, 2), 112.0 / 1024, 1e-12);
+  EXPECT_DOUBLE_EQ(SignTestP(3, 3), 1.0);  // capped: the two tails overlap
+  EXPECT_EQ(MinPairsForSignificance(0.05), 6);
+  EXPECT_EQ(MinPairsForSignificance(0.01), 8);
+}
+
+TEST(CompareSets, EveryPairWorseIsARegression) {
+  const Sets s = WriteSets(std::vector<double>(7, 0.012), "all_worse");
+  const SetCompareResult r = CompareResultSets(s.base, s.cand, CompareOptions());
+  ASSERT_EQ(r.pairs.size(), 7u);
+  const auto& f = FindSet(r, "error_vicon_m.median");
+  EXPECT_EQ(f.pairs, 7);
+  EXPECT_EQ(f.worse, 7);
+  EXPECT_EQ(f.better, 0);
+  EXPECT_NEAR(f.p, 2.0 / 128, 1e-12);
+  EXPECT_NEAR(f.delta_mean, 0.012, 1e-9);
+  EXPECT_EQ(f.verdict, Verdict::kWorse);
+  EXPECT_TRUE(f.regression);
+  EXPECT_TRUE(r.regression);
+  EXPECT_EQ(FindSet(r, "frame_sets").verdict, Verdict::kSame);
+  const std::string text = FormatSetCompareText(r, "base", "cand");
+  EXPECT_NE(text.find("REGRESSION"), std::string::npos) << text;
+  EXPECT_NE(text.find("0/0/7"), std::string::npos) << text;
+}
+
+TEST(CompareSets, AllBetterIsBetterAndASplitIsUnsure) {
+  const Sets better = WriteSets(std::vector<double>(6, -0.012), "all_better");
+  SetCompareResult r = CompareResultSets(better.base, better.cand, CompareOptions());
+  EXPECT_EQ(FindSet(r, "error_vicon_m.median").verdict, Verdict::kBetter);
+  EXPECT_FALSE(r.regression);
+  // Four pairs worse and four better by the same amount: no direction.
+  const Sets split =
+      WriteSets({0.012, -0.012, 0.012, -0.012, 0.012, -0.012, 0.012, -0.012}, "split");
+  r = CompareResultSets(split.base, split.cand, CompareOptions());
+  const auto& f = FindSet(r, "error_vicon_m.median");
+  EXPECT_EQ(f.better, 4);
+  EXPECT_EQ(f.worse, 4);
+  EXPECT_EQ(f.verdict, Verdict::kUnsure);
+  EXPECT_FALSE(r.regression);
+}
+
+TEST(CompareSets, OneBadSeedIsUnsureNotARegression) {
+  // A single run 0.3 m worse moves the mean by 3.75 cm, far beyond the 5 mm
+  // tolerance; the sign test asks whether the runs agree, and one does not make it.
+  std::vector<double> shift(8, 0.0);
+  shift[3] = 0.3;
+  const Sets s = WriteSets(shift, "one_bad");
+  const SetCompareResult r = CompareResultSets(s.base, s.cand, CompareOptions());
+  const auto& f = FindSet(r, "error_vicon_m.median");
+  EXPECT_NEAR(f.delta_mean, 0.3 / 8, 1e-9);
+  EXPECT_EQ(f.worse, 1);
+  EXPECT_EQ(f.same, 7);
+  EXPECT_EQ(f.verdict, Verdict::kUnsure);
+  EXPECT_FALSE(r.regression);
+  // Not at a loose level either: one pair of one split has p = 1.
+  CompareOptions loose;
+  loose.alpha = 0.5;
+  EXPECT_FALSE(CompareResultSets(s.base, s.cand, loose).regression);
+}
+
+TEST(CompareSets, RunsPairByNameInNaturalOrder) {
+  const Sets s = WriteSets(std::vector<double>(11, 0.0), "natural");
+  const SetCompareResult r = CompareResultSets(s.base, s.cand, CompareOptions());
+  ASSERT_EQ(r.pairs.size(), 11u);
+  EXPECT_EQ(r.pairs[0], "seed1");
+  EXPECT_EQ(r.pairs[1], "seed2");
+  EXPECT_EQ(r.pairs[9], "seed10");
+  EXPECT_EQ(r.pairs[10], "seed11");
+  EXPECT_FALSE(r.regression);
+  EXPECT_TRUE(r.warnings.empty()) << r.warnings[0];
+}
+
+TEST(CompareSets, WarningsAreGatheredOverThePairs) {
+  const Sets s = WriteSets(std::vector<double>(3, 0.0), "warnings");
+  FixtureSpec other;
+  other.options = {{"cloud.voxel.leaf_size_m", "0.04"}, {"mvs.enabled", "true"}};
+  WriteFixtureResults(s.cand / "seed2", other);
+  fs::create_directories(s.cand / "unfinished");
+  const SetCompareResult r = CompareResultSets(s.base, s.cand, CompareOptions());
+  ASSERT_EQ(r.warnings.size(), 3u);
+  // Three pairs cannot reach p < 0.05 in any split.
+  EXPECT_NE(r.warnings[0].find("left out: unfinished"), std::string::npos)
+      << r.warnings[0];
+  EXPECT_NE(r.warnings[1].find("3 pair(s): below 6"), std::string::npos) << r.warnings[1];
+  EXPECT_NE(r.warnings[2].find("in 1 of 3 pairs (seed2)"), std::string::npos)
+      << r.warnings[2];
+  EXPECT_NE(r.warnings[2].find("cloud.voxel.leaf_size_m: 0.03 vs 0.04"),
+            std::string::npos)
+      << r.warnings[2];
+}
+
+TEST(CompareSets, UnpairedOrMissingRunsAreErrors) {
+  const Sets s = WriteSets(std::vector<double>(3, 0.0), "unpaired");
+  fs::remove_all(s.cand / "seed2");
+  try {
+    CompareResultSets(s.base, s.cand, CompareOptions());
+    FAIL() << "no error for an unpaired run";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(e.file(), s.base);
+    EXPECT_NE(m.find("seed2"), std::string::npos) << m;
+    EXPECT_NE(m.find("pair up by sub-folder name"), std::string::npos) << m;
+  }
+  // An incomplete run in a pair: ReadResultsFolder's error names its file.
+  WriteFixtureResults(s.cand / "seed2", FixtureSpec());
+  fs::remove(s.cand / "seed2" / "joints.csv");
+  EXPECT_THROW(CompareResultSets(s.base, s.cand, CompareOptions()), InputError);
+  // A folder with no run at all is not a set.
+  const fs::path empty = ScratchDir("compare_sets_empty");
+  EXPECT_FALSE(IsResultsSet(empty));
+  EXPECT_TRUE(IsResultsSet(s.base));
+  EXPECT_FALSE(IsResultsSet(s.base / "seed1"));  // a run, not a set
+  EXPECT_THROW(CompareResultSets(empty, s.cand, CompareOptions()), InputError);
+  CompareOptions bad;
+  bad.alpha = 1.5;
+  EXPECT_THROW(CompareResultSets(s.base, s.base, bad), OptionError);
+}
+
 }  // namespace
 }  // namespace mkpose

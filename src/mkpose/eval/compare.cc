@@ -1,9 +1,12 @@
 #include "mkpose/eval/compare.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <iterator>
 #include <set>
 #include <sstream>
 
@@ -177,6 +180,8 @@ const char* VerdictName(Verdict v) {
       return "missing";
     case Verdict::kInfo:
       return "info";
+    case Verdict::kUnsure:
+      return "unsure";
   }
   return "?";
 }
@@ -262,6 +267,8 @@ bool FigureTraits(const std::string& name, FigureKind* kind, Direction* directio
 bool CompareOptions::Check(std::string* why) const {
   MKPOSE_CHECK_OPTION_GE(error_tolerance_m, 0.0);
   MKPOSE_CHECK_OPTION_GE(relative_tolerance, 0.0);
+  MKPOSE_CHECK_OPTION_GT(alpha, 0.0);
+  MKPOSE_CHECK_OPTION_LT(alpha, 1.0);
   for (const std::string& t : tolerances) {
     try {
       ParseTolerance(t);
@@ -278,6 +285,7 @@ void CompareOptions::Register(OptionRegistry* r, const std::string& prefix) {
          "default absolute tolerance of errors (m)");
   r->Add(prefix + "relative_tolerance", &relative_tolerance,
          "default relative tolerance of counts and percentages (0.1 = 10%)");
+  r->Add(prefix + "alpha", &alpha, "sets of runs: the sign test's level");
 }
 
 CompareResult CompareResults(const ResultsFolder& base, const ResultsFolder& cand,
@@ -541,6 +549,314 @@ std::string FormatCompareMarkdown(const CompareResult& r, const std::string& bl,
     s << "| " << f.name << " | " << FormatValue(f.baseline, f.kind) << " | "
       << FormatValue(f.candidate, f.kind) << " | " << FormatDelta(f.delta, f.kind)
       << " | " << (f.regression ? "**" : "") << VerdictName(f.verdict)
+      << (f.regression ? "**" : "") << " |\n";
+  }
+  if (!r.warnings.empty()) {
+    s << '\n';
+    for (const std::string& w : r.warnings) s << "> warning: " << w << "\n>\n";
+  }
+  return s.str();
+}
+
+double SignTestP(int better, int worse) {
+  const int n = better + worse;
+  if (n == 0) return 1;
+  const int k = std::min(better, worse);
+  // P(X <= k) for X ~ Binomial(n, 1/2), in logs so that large n cannot overflow.
+  double tail = 0;
+  for (int i = 0; i <= k; ++i)
+    tail += std::exp(std::lgamma(n + 1.0) - std::lgamma(i + 1.0) -
+                     std::lgamma(n - i + 1.0) - n * std::log(2.0));
+  return std::min(1.0, 2 * tail);
+}
+
+int MinPairsForSignificance(double alpha) {
+  int n = 1;
+  while (SignTestP(n, 0) >= alpha && n < 1000) ++n;
+  return n;
+}
+
+bool IsResultsSet(const std::filesystem::path& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec) || fs::exists(dir / "summary.json", ec)) return false;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.is_directory(ec) && fs::exists(e.path() / "summary.json", ec)) return true;
+  return false;
+}
+
+namespace {
+
+// "seed2" before "seed10": runs of digits compare as numbers.
+bool NaturalLess(const std::string& a, const std::string& b) {
+  size_t i = 0, j = 0;
+  while (i < a.size() && j < b.size()) {
+    if (std::isdigit(static_cast<unsigned char>(a[i])) &&
+        std::isdigit(static_cast<unsigned char>(b[j]))) {
+      size_t ie = i, je = j;
+      while (ie < a.size() && std::isdigit(static_cast<unsigned char>(a[ie]))) ++ie;
+      while (je < b.size() && std::isdigit(static_cast<unsigned char>(b[je]))) ++je;
+      // Without leading zeros the longer run is the larger number.
+      size_t is = i, js = j;
+      while (is + 1 < ie && a[is] == '0') ++is;
+      while (js + 1 < je && b[js] == '0') ++js;
+      if (ie - is != je - js) return ie - is < je - js;
+      const int c = a.compare(is, ie - is, b, js, je - js);
+      if (c != 0) return c < 0;
+      i = ie, j = je;
+    } else {
+      if (a[i] != b[j]) return a[i] < b[j];
+      ++i, ++j;
+    }
+  }
+  if ((a.size() - i) != (b.size() - j)) return a.size() - i < b.size() - j;
+  return a < b;  // "seed01" and "seed1": any fixed order
+}
+
+// The runs of a set: its sub-folders that hold a summary.json, by name;
+// `others` gets the sub-folders that hold none (a run that never finished).
+std::vector<std::string> RunsOfSet(const std::filesystem::path& dir,
+                                   std::vector<std::string>* others) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    if (!e.is_directory(ec)) continue;
+    (fs::exists(e.path() / "summary.json", ec) ? names : *others)
+        .push_back(e.path().filename().string());
+  }
+  std::sort(others->begin(), others->end(), NaturalLess);
+  if (ec) throw InputError(dir, "cannot list the folder: " + ec.message());
+  std::sort(names.begin(), names.end(), NaturalLess);
+  if (names.empty())
+    throw InputError(dir,
+                     "no results folder in it (a set of runs is a folder of results "
+                     "folders, each with its summary.json)");
+  return names;
+}
+
+std::string Joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const std::string& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+}  // namespace
+
+SetCompareResult CompareResultSets(const std::filesystem::path& baseline,
+                                   const std::filesystem::path& candidate,
+                                   const CompareOptions& options) {
+  std::string why;
+  if (!options.Check(&why)) throw OptionError(why);
+  std::vector<std::string> ignored_b, ignored_c;
+  const std::vector<std::string> b = RunsOfSet(baseline, &ignored_b),
+                                 c = RunsOfSet(candidate, &ignored_c);
+  std::vector<std::string> only_b, only_c;
+  std::set_difference(b.begin(), b.end(), c.begin(), c.end(), std::back_inserter(only_b),
+                      NaturalLess);
+  std::set_difference(c.begin(), c.end(), b.begin(), b.end(), std::back_inserter(only_c),
+                      NaturalLess);
+  if (!only_b.empty() || !only_c.empty()) {
+    // Named after the set that has the unpaired run.
+    const bool in_base = !only_b.empty();
+    throw InputError(in_base ? baseline : candidate,
+                     "has run(s) " + Joined(in_base ? only_b : only_c) + " that " +
+                         (in_base ? candidate : baseline).string() +
+                         " does not: the sets pair up by sub-folder name");
+  }
+  SetCompareResult result;
+  result.pairs = b;
+
+  // Each pair as a single comparison, its figures gathered by name in the
+  // order they first appear.
+  std::vector<SetFigureComparison> figures;
+  std::vector<std::vector<FigureComparison>> per_figure;
+  std::vector<std::pair<std::string, std::vector<std::string>>> warnings;  // text, pairs
+  for (const std::string& name : result.pairs) {
+    const ResultsFolder rb = ReadResultsFolder(baseline / name, ResultsNeed::kTables);
+    const ResultsFolder rc = ReadResultsFolder(candidate / name, ResultsNeed::kTables);
+    const CompareResult one = CompareResults(rb, rc, options);
+    for (const FigureComparison& f : one.figures) {
+      size_t i = 0;
+      while (i < figures.size() && figures[i].name != f.name) ++i;
+      if (i == figures.size()) {
+        SetFigureComparison g;
+        g.name = f.name;
+        g.per_joint = f.per_joint;
+        g.kind = f.kind;
+        g.direction = f.direction;
+        g.informational = f.informational;
+        g.tolerance_text = f.tolerance_text;
+        figures.push_back(g);
+        per_figure.emplace_back();
+      }
+      per_figure[i].push_back(f);
+    }
+    for (const std::string& w : one.warnings) {
+      auto it = std::find_if(warnings.begin(), warnings.end(),
+                             [&](const auto& x) { return x.first == w; });
+      if (it == warnings.end())
+        warnings.push_back({w, {name}});
+      else
+        it->second.push_back(name);
+    }
+  }
+
+  for (size_t i = 0; i < figures.size(); ++i) {
+    SetFigureComparison& g = figures[i];
+    bool missing_regression = false;
+    for (const FigureComparison& f : per_figure[i]) {
+      switch (f.verdict) {
+        case Verdict::kMissing:
+          ++g.missing;
+          missing_regression = missing_regression || f.regression;
+          continue;
+        case Verdict::kBetter:
+          ++g.better;
+          break;
+        case Verdict::kWorse:
+          ++g.worse;
+          break;
+        case Verdict::kChanged:
+          ++g.changed;
+          break;
+        case Verdict::kInfo:  // informational: its sign still counts
+          if (f.direction == Direction::kNone) {
+            ++g.changed;
+          } else {
+            const bool lower = f.delta < 0;
+            ++((f.direction == Direction::kLower) == lower ? g.better : g.worse);
+          }
+          break;
+        default:
+          ++g.same;
+      }
+      ++g.pairs;
+      g.baseline_mean += f.baseline;
+      g.candidate_mean += f.candidate;
+    }
+    if (g.pairs > 0) {
+      g.baseline_mean /= g.pairs;
+      g.candidate_mean /= g.pairs;
+      g.delta_mean = g.candidate_mean - g.baseline_mean;
+    } else {
+      g.baseline_mean = g.candidate_mean = g.delta_mean = NAN;
+    }
+    g.p = SignTestP(g.better, g.worse);
+    if (g.missing > 0) {
+      g.verdict = Verdict::kMissing;
+      g.regression = missing_regression;
+    } else if (g.direction == Direction::kNone) {
+      g.verdict = g.changed > 0 ? Verdict::kChanged : Verdict::kSame;
+    } else if (g.better + g.worse == 0) {
+      g.verdict = Verdict::kSame;
+    } else if (g.p < options.alpha) {
+      g.verdict = g.worse > g.better ? Verdict::kWorse : Verdict::kBetter;
+      if (g.informational) g.verdict = Verdict::kInfo;
+    } else {
+      g.verdict = g.informational ? Verdict::kInfo : Verdict::kUnsure;
+    }
+    if (g.verdict == Verdict::kWorse) g.regression = true;
+    switch (g.verdict) {
+      case Verdict::kBetter:
+        ++result.better;
+        break;
+      case Verdict::kSame:
+        ++result.same;
+        break;
+      case Verdict::kWorse:
+        ++result.worse;
+        break;
+      default:
+        ++result.other;
+    }
+    result.regression = result.regression || g.regression;
+  }
+  result.figures = std::move(figures);
+
+  for (const auto& [dir, names] :
+       {std::make_pair(baseline, ignored_b), std::make_pair(candidate, ignored_c)})
+    if (!names.empty())
+      result.warnings.push_back(
+          dir.string() +
+          ": sub-folder(s) without summary.json left out: " + Joined(names));
+  const int need = MinPairsForSignificance(options.alpha);
+  if (static_cast<int>(result.pairs.size()) < need)
+    result.warnings.push_back(
+        std::to_string(result.pairs.size()) + " pair(s): below " + std::to_string(need) +
+        " no split reaches p < " + FormatDouble(options.alpha) +
+        ", so no figure can be better or worse, only same or mixed");
+  for (const auto& w : warnings)
+    result.warnings.push_back((w.second.size() == result.pairs.size()
+                                   ? std::string("in every pair")
+                                   : "in " + std::to_string(w.second.size()) + " of " +
+                                         std::to_string(result.pairs.size()) +
+                                         " pairs (" + Joined(w.second) + ")") +
+                              ": " + w.first);
+  return result;
+}
+
+namespace {
+// "better/same/worse" pairs; "changed k/n" for a figure with no better way.
+std::string SetCounts(const SetFigureComparison& f) {
+  if (f.direction == Direction::kNone)
+    return "~" + std::to_string(f.changed) + "/" + std::to_string(f.pairs);
+  return std::to_string(f.better) + "/" + std::to_string(f.same) + "/" +
+         std::to_string(f.worse);
+}
+}  // namespace
+
+std::string FormatSetCompareText(const SetCompareResult& r, const std::string& bl,
+                                 const std::string& cl) {
+  size_t w = 6;
+  for (const auto& f : r.figures) w = std::max(w, f.name.size());
+  std::ostringstream s;
+  s << r.pairs.size() << " pairs: " << Joined(r.pairs) << "\n";
+  char buf[512];
+  std::snprintf(buf, sizeof(buf), "%-*s  %14s  %14s  %12s  %10s  %8s  %s\n",
+                static_cast<int>(w), "figure", (bl.substr(0, 9) + " mean").c_str(),
+                (cl.substr(0, 9) + " mean").c_str(), "delta", "+/=/-", "p", "verdict");
+  s << buf;
+  bool joints_header = false;
+  for (const auto& f : r.figures) {
+    if (f.per_joint && !joints_header) {
+      s << "-- per joint (joints.csv)\n";
+      joints_header = true;
+    }
+    const std::string counts = SetCounts(f);
+    char p[32];
+    std::snprintf(p, sizeof(p), "%.4f", f.p);
+    std::snprintf(buf, sizeof(buf), "%-*s  %14s  %14s  %12s  %10s  %8s  %s%s\n",
+                  static_cast<int>(w), f.name.c_str(),
+                  FormatValue(f.baseline_mean, f.kind).c_str(),
+                  FormatValue(f.candidate_mean, f.kind).c_str(),
+                  FormatDelta(f.delta_mean, f.kind).c_str(), counts.c_str(), p,
+                  VerdictName(f.verdict), f.regression ? "  <-- regression" : "");
+    s << buf;
+  }
+  for (const std::string& warning : r.warnings) s << "warning: " << warning << '\n';
+  s << (r.regression ? "REGRESSION: " : "no regression: ") << r.worse << " worse, "
+    << r.better << " better, " << r.same << " same, " << r.other << " other"
+    << "\n(+/=/-: pairs better / same / worse beyond tolerance, ~k/n: k of n pairs"
+       " changed; p: two-sided sign test)\n";
+  return s.str();
+}
+
+std::string FormatSetCompareMarkdown(const SetCompareResult& r, const std::string& bl,
+                                     const std::string& cl, bool headline_only) {
+  std::ostringstream s;
+  s << "| figure | " << bl << " (mean of " << r.pairs.size() << ") | " << cl
+    << " (mean) | delta | pairs +/=/- | p | verdict |\n";
+  s << "|---|---:|---:|---:|---:|---:|---|\n";
+  for (const auto& f : r.figures) {
+    if (headline_only && f.per_joint && f.name.find(".All.") == std::string::npos)
+      continue;
+    char p[32];
+    std::snprintf(p, sizeof(p), "%.4f", f.p);
+    s << "| " << f.name << " | " << FormatValue(f.baseline_mean, f.kind) << " | "
+      << FormatValue(f.candidate_mean, f.kind) << " | "
+      << FormatDelta(f.delta_mean, f.kind) << " | " << SetCounts(f) << " | " << p << " | "
+      << (f.regression ? "**" : "") << VerdictName(f.verdict)
       << (f.regression ? "**" : "") << " |\n";
   }
   if (!r.warnings.empty()) {

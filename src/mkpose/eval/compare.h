@@ -3,8 +3,14 @@
 // side by side with its delta and a verdict against its tolerance. A figure
 // that is worse beyond its tolerance is a regression (exit 1); timings are
 // informational unless a tolerance is given for them explicitly.
+//
+// Comparing two sets of runs (folders of results folders, paired by
+// sub-folder name, e.g. one run per seed): each pair is compared as above,
+// and a figure is worse (or better) when its pairs say so beyond chance, by a
+// two-sided exact sign test over the pairs that are better or worse.
 #pragma once
 
+#include <filesystem>
 #include <string>
 #include <utility>
 #include <vector>
@@ -23,7 +29,9 @@ enum class FigureKind {
   kTiming,   // ms, fps; informational by default
 };
 enum class Direction { kLower, kHigher, kNone };  // which way is better
-enum class Verdict { kBetter, kSame, kWorse, kChanged, kMissing, kInfo };
+// kUnsure (sets of runs only): some pairs are better or worse beyond their
+// tolerance, but not unevenly enough for the sign test at CompareOptions::alpha.
+enum class Verdict { kBetter, kSame, kWorse, kChanged, kMissing, kInfo, kUnsure };
 
 const char* VerdictName(Verdict v);  // "better", "same", "worse", ...
 
@@ -44,6 +52,9 @@ struct CompareOptions {
   // Option names (globs allowed) that are expected to differ between the runs;
   // any other difference in config.yml is a warning.
   std::vector<std::string> expected_option_differences;
+  // Sets of runs: the sign test's level. A figure is better or worse when the
+  // two-sided p of its better and worse pairs is below this.
+  double alpha = 0.05;
 
   bool Check(std::string* why) const;
   void Register(OptionRegistry* r, const std::string& prefix);
@@ -84,6 +95,60 @@ std::string FormatCompareText(const CompareResult& result,
 std::string FormatCompareMarkdown(const CompareResult& result,
                                   const std::string& baseline_label,
                                   const std::string& candidate_label, bool headline_only);
+
+// Two-sided exact sign test: the probability, with no difference, of a split
+// of `better` against `worse` pairs at least this uneven (1 when both are 0).
+double SignTestP(int better, int worse);
+
+// The smallest number of pairs at which a split of all pairs one way can
+// reach p < alpha (6 at 0.05).
+int MinPairsForSignificance(double alpha);
+
+struct SetFigureComparison {
+  std::string name;
+  bool per_joint = false;
+  FigureKind kind = FigureKind::kError;
+  Direction direction = Direction::kLower;
+  int pairs = 0;  // pairs in which both runs evaluate it
+  double baseline_mean = 0, candidate_mean = 0, delta_mean = 0;  // over those pairs
+  int better = 0, same = 0, worse = 0, changed = 0;              // per-pair verdicts
+  int missing = 0;  // pairs in which one run only evaluates it
+  std::string tolerance_text;
+  bool informational = false;
+  double p = 1;  // SignTestP(better, worse)
+  Verdict verdict = Verdict::kSame;
+  bool regression = false;
+};
+
+struct SetCompareResult {
+  std::vector<std::string> pairs;  // the paired sub-folder names, sorted
+  std::vector<SetFigureComparison> figures;
+  std::vector<std::string> warnings;
+  int better = 0, same = 0, worse = 0, other = 0;
+  bool regression = false;
+};
+
+// True when `dir` is a set of runs: it has no summary.json of its own and at
+// least one sub-folder that has one.
+bool IsResultsSet(const std::filesystem::path& dir);
+
+// Pairs the sets' results folders by sub-folder name and compares each pair
+// with CompareResults. Throws InputError when a run has no partner in the
+// other set (naming it) or a set holds no run, and what ReadResultsFolder
+// throws for an incomplete run.
+SetCompareResult CompareResultSets(const std::filesystem::path& baseline,
+                                   const std::filesystem::path& candidate,
+                                   const CompareOptions& options);
+
+std::string FormatSetCompareText(const SetCompareResult& result,
+                                 const std::string& baseline_label,
+                                 const std::string& candidate_label);
+// | figure | baseline (mean) | candidate (mean) | delta | better/same/worse | p | verdict
+// |
+std::string FormatSetCompareMarkdown(const SetCompareResult& result,
+                                     const std::string& baseline_label,
+                                     const std::string& candidate_label,
+                                     bool headline_only);
 
 // Simple glob: '*' matches any run of characters (dots included).
 bool GlobMatch(const std::string& pattern, const std::string& text);

@@ -1,5 +1,7 @@
 // mkpose compare BASELINE CANDIDATE [--tolerance key=value ...]
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 
 #include "mkpose/eval/compare.h"
 #include "mkpose/exe/command.h"
@@ -11,12 +13,18 @@ namespace {
 const char kUsage[] =
     "usage: mkpose compare BASELINE CANDIDATE [--tolerance key=value ...]\n"
     "                      [--expect-diff OPTION ...] [--side-by-side [--all-joints]]\n"
-    "                      [--labels NAME1,NAME2]\n"
+    "                      [--labels NAME1,NAME2] [--alpha P]\n"
     "\n"
     "Compares two results folders (or a results/reference/<scenario> folder): every\n"
     "headline figure of summary.json and every per-joint figure of joints.csv, with its\n"
     "delta and a verdict (better, same, worse, changed, missing, info) against its\n"
     "tolerance. Warns when the runs differ in sequence or in options (config.yml).\n"
+    "\n"
+    "BASELINE and CANDIDATE may also be sets of runs: folders of results folders (one\n"
+    "per seed, say), paired by sub-folder name. Each pair is compared as above; a\n"
+    "figure is then better or worse when the pairs better and worse beyond tolerance\n"
+    "split unevenly enough (two-sided exact sign test, p < alpha), mixed when they\n"
+    "split both ways without that, and the table gives the means over the pairs.\n"
     "\n"
     "  --tolerance key=value  key: a figure (error_vicon_m.median, "
     "Worker1.Head.median_m),\n"
@@ -28,6 +36,8 @@ const char kUsage[] =
     "  --side-by-side         a markdown table for report.md (headline figures and each\n"
     "                         subject's All row; --all-joints: every joint)\n"
     "  --labels A,B           column names (default: the folder names)\n"
+    "  --alpha P              sets of runs: the sign test's level (default 0.05; with\n"
+    "                         fewer than 6 pairs no figure can reach it)\n"
     "\n"
     "Exit status: 0 no regression, 1 a figure is worse beyond its tolerance (or bad\n"
     "input: an incomplete results folder, a bad tolerance), 2 usage.\n";
@@ -44,19 +54,47 @@ int RunCompare(int argc, char** argv) {
   options.expected_option_differences = args.Values("--expect-diff");
   const bool markdown = args.Flag("--side-by-side");
   const bool all_joints = args.Flag("--all-joints");
+  std::string alpha;
+  if (args.Value("--alpha", &alpha)) {
+    char* end = nullptr;
+    options.alpha = std::strtod(alpha.c_str(), &end);
+    if (alpha.empty() || *end != '\0' || !(options.alpha > 0 && options.alpha < 1))
+      throw OptionError("--alpha = " + alpha + " must be a number in (0, 1)");
+  }
   std::string labels;
   const bool have_labels = args.Value("--labels", &labels);
   const std::vector<std::string> positional = args.Positional();
   if (positional.size() != 2) throw UsageError("expected BASELINE and CANDIDATE folders");
-  const ResultsFolder base = ReadResultsFolder(positional[0], ResultsNeed::kTables);
-  const ResultsFolder cand = ReadResultsFolder(positional[1], ResultsNeed::kTables);
-  std::string bl = base.dir.filename().string(), cl = cand.dir.filename().string();
+  const std::filesystem::path base_dir = positional[0], cand_dir = positional[1];
+  std::string bl = std::filesystem::path(base_dir).lexically_normal().filename().string(),
+              cl = std::filesystem::path(cand_dir).lexically_normal().filename().string();
+  if (bl.empty()) bl = base_dir.parent_path().filename().string();
+  if (cl.empty()) cl = cand_dir.parent_path().filename().string();
   if (have_labels) {
     const size_t comma = labels.find(',');
     if (comma == std::string::npos) throw UsageError("--labels needs two names: A,B");
     bl = labels.substr(0, comma);
     cl = labels.substr(comma + 1);
   }
+  const bool base_set = IsResultsSet(base_dir), cand_set = IsResultsSet(cand_dir);
+  if (base_set != cand_set)
+    throw InputError(base_set ? base_dir : cand_dir,
+                     "is a set of runs (a folder of results folders) but " +
+                         (base_set ? cand_dir : base_dir).string() +
+                         " is not: compare a set with a set, or a run with a run");
+  if (base_set) {
+    const SetCompareResult result = CompareResultSets(base_dir, cand_dir, options);
+    if (markdown) {
+      std::printf("%s", FormatSetCompareMarkdown(result, bl, cl, !all_joints).c_str());
+      for (const std::string& w : result.warnings)
+        std::fprintf(stderr, "mkpose compare: warning: %s\n", w.c_str());
+    } else {
+      std::printf("%s", FormatSetCompareText(result, bl, cl).c_str());
+    }
+    return result.regression ? 1 : 0;
+  }
+  const ResultsFolder base = ReadResultsFolder(base_dir, ResultsNeed::kTables);
+  const ResultsFolder cand = ReadResultsFolder(cand_dir, ResultsNeed::kTables);
   const CompareResult result = CompareResults(base, cand, options);
   if (markdown) {
     std::printf("%s", FormatCompareMarkdown(result, bl, cl, !all_joints).c_str());
