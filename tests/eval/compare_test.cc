@@ -264,6 +264,10 @@ TEST(CompareSets, SignTestIsTheExactBinomialTail) {
   EXPECT_NEAR(SignTestP(2, 8), 112.0 / 1024, 1e-12);
   EXPECT_NEAR(SignTestP(8, 2), 112.0 / 1024, 1e-12);
   EXPECT_DOUBLE_EQ(SignTestP(3, 3), 1.0);  // capped: the two tails overlap
+  // Large n (logs): 1000 of 2000 is no evidence, 900 of 2000 overwhelming.
+  EXPECT_DOUBLE_EQ(SignTestP(1000, 1000), 1.0);
+  EXPECT_LT(SignTestP(900, 1100), 1e-5);
+  EXPECT_GT(SignTestP(900, 1100), 0.0);
   EXPECT_EQ(MinPairsForSignificance(0.05), 6);
   EXPECT_EQ(MinPairsForSignificance(0.01), 8);
 }

@@ -237,6 +237,13 @@ TEST(Sweep, SeveralSequencesAreAveragedPerPoint) {
   EXPECT_NE(r.best_text.find("0001 a=0.05 = 0.210000 (mean of 3 sequences; 0.1 to 0.4)"),
             std::string::npos)
       << r.best_text;
+  // ... and how it fares against the first point, sequence by sequence:
+  // a = 0.05 beats a = 0.03 by 10 * 0.02^2 on each of the three.
+  EXPECT_NE(
+      r.best_text.find("against 0000 a=0.03: better on 3, worse on 0, equal on 0 of 3 "
+                       "sequences (sign test p = 0.25)"),
+      std::string::npos)
+      << r.best_text;
   // Resumed: nothing to run; one run lost runs again and the table is the same.
   const std::string table = ReadAll(o.out_dir / "sweep.csv");
   fs::remove(o.out_dir / "points/0002-s01/summary.json");

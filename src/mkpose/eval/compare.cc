@@ -562,11 +562,21 @@ double SignTestP(int better, int worse) {
   const int n = better + worse;
   if (n == 0) return 1;
   const int k = std::min(better, worse);
-  // P(X <= k) for X ~ Binomial(n, 1/2), in logs so that large n cannot overflow.
+  // P(X <= k) for X ~ Binomial(n, 1/2): C(n, i) / 2^n term by term, exact in
+  // double for the small n of a set of runs (2^-n underflows past n = 1074,
+  // where logs take over).
   double tail = 0;
-  for (int i = 0; i <= k; ++i)
-    tail += std::exp(std::lgamma(n + 1.0) - std::lgamma(i + 1.0) -
-                     std::lgamma(n - i + 1.0) - n * std::log(2.0));
+  if (n <= 1000) {
+    double term = std::ldexp(1.0, -n);
+    for (int i = 0; i <= k; ++i) {
+      tail += term;
+      term = term * (n - i) / (i + 1);
+    }
+  } else {
+    for (int i = 0; i <= k; ++i)
+      tail += std::exp(std::lgamma(n + 1.0) - std::lgamma(i + 1.0) -
+                       std::lgamma(n - i + 1.0) - n * std::log(2.0));
+  }
   return std::min(1.0, 2 * tail);
 }
 

@@ -275,6 +275,28 @@ void WriteOutputs(const fs::path& dir, const std::vector<GridAxis>& axes,
     if (sequences.size() > 1)
       s << " (mean of " << sequences.size() << " sequences; "
         << FormatJsonNumber(best_min) << " to " << FormatJsonNumber(best_max) << ")";
+    // A best mean over a few noisy sequences can be chance: how often the
+    // best point beats the first one (the defaults, when listed first)
+    // sequence by sequence, and whether that split is more than chance.
+    if (sequences.size() > 1 && result->best > 0) {
+      const SweepRow& b = result->rows[static_cast<size_t>(result->best)];
+      const SweepRow& f = result->rows.front();
+      int better = 0, worse = 0, equal = 0;
+      for (size_t q = 0; q < sequences.size(); ++q) {
+        const double vb = FigureValue(b.summaries[q], best.figure),
+                     vf = FigureValue(f.summaries[q], best.figure);
+        if (std::isnan(vb) || std::isnan(vf)) continue;
+        if (vb == vf)
+          ++equal;
+        else
+          ++((best.direction == Direction::kLower) == (vb < vf) ? better : worse);
+      }
+      s << "; against " << f.point.id << " " << SettingsText(f.point) << ": better on "
+        << better << ", worse on " << worse << ", equal on " << equal << " of "
+        << better + worse + equal
+        << " sequences (sign test p = " << FormatJsonNumber(SignTestP(better, worse))
+        << ")";
+    }
   }
   result->best_text = s.str();
   std::ofstream out(dir / "best.txt", std::ios::trunc);
