@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "mkpose/eval/sweep.h"
 #include "mkpose/util/error.h"
 #include "results_fixture.h"
 
@@ -355,6 +356,28 @@ TEST(CompareSets, WarningsAreGatheredOverThePairs) {
   EXPECT_NE(r.warnings[2].find("cloud.voxel.leaf_size_m: 0.03 vs 0.04"),
             std::string::npos)
       << r.warnings[2];
+}
+
+TEST(CompareSets, ASweepPointOnSeveralSequencesIsASet) {
+  // sweep.h's layout: DIR/points/<id>-s<k>, no DIR/points/<id>.
+  const fs::path points = ScratchDir("compare_sets_sweep") / "points";
+  FixtureSpec worse;
+  worse.base_error_m += 0.012;
+  // The folder names as the sweep makes them.
+  const std::vector<SweepPoint> grid = ExpandGrid({ParseGridSpec("a=1,2")});
+  for (const SweepRun& run : SweepRuns(grid, 6))
+    WriteFixtureResults(points / run.folder, run.point == 0 ? FixtureSpec() : worse);
+  ASSERT_TRUE(fs::exists(points / "0000-s00")) << "sweep.h's layout changed";
+  EXPECT_TRUE(IsResultsSet(points / "0000"));
+  EXPECT_FALSE(IsResultsSet(points / "0002"));
+  EXPECT_FALSE(IsResultsSet(points / "0000-s00"));  // one run
+  const SetCompareResult r =
+      CompareResultSets(points / "0000", points / "0001", CompareOptions());
+  ASSERT_EQ(r.pairs.size(), 6u);
+  EXPECT_EQ(r.pairs[0], "s00");
+  EXPECT_EQ(FindSet(r, "error_vicon_m.median").verdict, Verdict::kWorse);
+  EXPECT_THROW(CompareResultSets(points / "0000", points / "0002", CompareOptions()),
+               InputError);
 }
 
 TEST(CompareSets, UnpairedOrMissingRunsAreErrors) {

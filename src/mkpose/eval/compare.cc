@@ -586,12 +586,41 @@ int MinPairsForSignificance(double alpha) {
   return n;
 }
 
+namespace {
+
+// A sweep point run on several sequences, DIR/points/<id>: no such folder,
+// but DIR/points/<id>-s<k> (sweep.h) hold its runs, named s<k>.
+std::vector<std::pair<std::string, std::filesystem::path>> SweepPointRuns(
+    const std::filesystem::path& point) {
+  namespace fs = std::filesystem;
+  std::vector<std::pair<std::string, fs::path>> runs;
+  std::error_code ec;
+  const std::string prefix = point.filename().string() + "-";
+  if (prefix.size() < 2 || fs::exists(point, ec) ||
+      !fs::is_directory(point.parent_path(), ec))
+    return runs;
+  for (const auto& e : fs::directory_iterator(point.parent_path(), ec)) {
+    const std::string name = e.path().filename().string();
+    std::error_code e2;
+    if (name.size() > prefix.size() + 1 && name.compare(0, prefix.size(), prefix) == 0 &&
+        name[prefix.size()] == 's' && e.is_directory(e2) &&
+        fs::exists(e.path() / "summary.json", e2))
+      runs.emplace_back(name.substr(prefix.size()), e.path());
+  }
+  return runs;
+}
+
+}  // namespace
+
 bool IsResultsSet(const std::filesystem::path& dir) {
   namespace fs = std::filesystem;
   std::error_code ec;
+  if (!SweepPointRuns(dir).empty()) return true;
   if (!fs::is_directory(dir, ec) || fs::exists(dir / "summary.json", ec)) return false;
-  for (const auto& e : fs::directory_iterator(dir, ec))
-    if (e.is_directory(ec) && fs::exists(e.path() / "summary.json", ec)) return true;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    std::error_code e2;
+    if (e.is_directory(e2) && fs::exists(e.path() / "summary.json", e2)) return true;
+  }
   return false;
 }
 
@@ -623,26 +652,34 @@ bool NaturalLess(const std::string& a, const std::string& b) {
   return a < b;  // "seed01" and "seed1": any fixed order
 }
 
-// The runs of a set: its sub-folders that hold a summary.json, by name;
-// `others` gets the sub-folders that hold none (a run that never finished).
-std::vector<std::string> RunsOfSet(const std::filesystem::path& dir,
-                                   std::vector<std::string>* others) {
+// The runs of a set by name, in natural order: its sub-folders that hold a
+// summary.json, or a sweep point's runs (SweepPointRuns). `others` gets the
+// sub-folders that hold none (a run that never finished).
+std::vector<std::pair<std::string, std::filesystem::path>> RunsOfSet(
+    const std::filesystem::path& dir, std::vector<std::string>* others) {
   namespace fs = std::filesystem;
-  std::vector<std::string> names;
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(dir, ec)) {
-    if (!e.is_directory(ec)) continue;
-    (fs::exists(e.path() / "summary.json", ec) ? names : *others)
-        .push_back(e.path().filename().string());
+  std::vector<std::pair<std::string, fs::path>> runs = SweepPointRuns(dir);
+  if (runs.empty()) {
+    std::error_code ec;
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+      std::error_code e2;
+      if (!it->is_directory(e2)) continue;
+      if (fs::exists(it->path() / "summary.json", e2))
+        runs.emplace_back(it->path().filename().string(), it->path());
+      else
+        others->push_back(it->path().filename().string());
+    }
+    if (ec) throw InputError(dir, "cannot list the folder: " + ec.message());
   }
   std::sort(others->begin(), others->end(), NaturalLess);
-  if (ec) throw InputError(dir, "cannot list the folder: " + ec.message());
-  std::sort(names.begin(), names.end(), NaturalLess);
-  if (names.empty())
+  std::sort(runs.begin(), runs.end(),
+            [](const auto& a, const auto& b) { return NaturalLess(a.first, b.first); });
+  if (runs.empty())
     throw InputError(dir,
                      "no results folder in it (a set of runs is a folder of results "
-                     "folders, each with its summary.json)");
-  return names;
+                     "folders, each with its summary.json, or a sweep point run on "
+                     "several sequences, DIR/points/<id>)");
+  return runs;
 }
 
 std::string Joined(const std::vector<std::string>& v) {
@@ -659,8 +696,11 @@ SetCompareResult CompareResultSets(const std::filesystem::path& baseline,
   std::string why;
   if (!options.Check(&why)) throw OptionError(why);
   std::vector<std::string> ignored_b, ignored_c;
-  const std::vector<std::string> b = RunsOfSet(baseline, &ignored_b),
-                                 c = RunsOfSet(candidate, &ignored_c);
+  const auto runs_b = RunsOfSet(baseline, &ignored_b),
+             runs_c = RunsOfSet(candidate, &ignored_c);
+  std::vector<std::string> b, c;
+  for (const auto& r : runs_b) b.push_back(r.first);
+  for (const auto& r : runs_c) c.push_back(r.first);
   std::vector<std::string> only_b, only_c;
   std::set_difference(b.begin(), b.end(), c.begin(), c.end(), std::back_inserter(only_b),
                       NaturalLess);
@@ -682,9 +722,10 @@ SetCompareResult CompareResultSets(const std::filesystem::path& baseline,
   std::vector<SetFigureComparison> figures;
   std::vector<std::vector<FigureComparison>> per_figure;
   std::vector<std::pair<std::string, std::vector<std::string>>> warnings;  // text, pairs
-  for (const std::string& name : result.pairs) {
-    const ResultsFolder rb = ReadResultsFolder(baseline / name, ResultsNeed::kTables);
-    const ResultsFolder rc = ReadResultsFolder(candidate / name, ResultsNeed::kTables);
+  for (size_t k = 0; k < result.pairs.size(); ++k) {
+    const std::string& name = result.pairs[k];
+    const ResultsFolder rb = ReadResultsFolder(runs_b[k].second, ResultsNeed::kTables);
+    const ResultsFolder rc = ReadResultsFolder(runs_c[k].second, ResultsNeed::kTables);
     const CompareResult one = CompareResults(rb, rc, options);
     for (const FigureComparison& f : one.figures) {
       size_t i = 0;
@@ -795,7 +836,7 @@ SetCompareResult CompareResultSets(const std::filesystem::path& baseline,
     result.warnings.push_back(
         std::to_string(result.pairs.size()) + " pair(s): below " + std::to_string(need) +
         " no split reaches p < " + FormatDouble(options.alpha) +
-        ", so no figure can be better or worse, only same or mixed");
+        ", so no figure can be better or worse, only same or unsure");
   for (const auto& w : warnings)
     result.warnings.push_back((w.second.size() == result.pairs.size()
                                    ? std::string("in every pair")

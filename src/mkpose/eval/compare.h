@@ -129,10 +129,12 @@ struct SetCompareResult {
 };
 
 // True when `dir` is a set of runs: it has no summary.json of its own and at
-// least one sub-folder that has one.
+// least one sub-folder that has one; or it is a sweep point run on several
+// sequences, DIR/points/<id> (no such folder, but DIR/points/<id>-s<k> are
+// results folders: its runs are named s<k>).
 bool IsResultsSet(const std::filesystem::path& dir);
 
-// Pairs the sets' results folders by sub-folder name and compares each pair
+// Pairs the sets' results folders by run name and compares each pair
 // with CompareResults. Throws InputError when a run has no partner in the
 // other set (naming it) or a set holds no run, and what ReadResultsFolder
 // throws for an incomplete run.

@@ -25,6 +25,8 @@ const char kUsage[] =
     "figure is then better or worse when the pairs better and worse beyond tolerance\n"
     "split unevenly enough (two-sided exact sign test, p < alpha), mixed when they\n"
     "split both ways without that, and the table gives the means over the pairs.\n"
+    "A sweep point run on several sequences is such a set too: SWEEP/points/<id>\n"
+    "(its runs SWEEP/points/<id>-s<k> pair up by sequence).\n"
     "\n"
     "  --tolerance key=value  key: a figure (error_vicon_m.median, "
     "Worker1.Head.median_m),\n"
