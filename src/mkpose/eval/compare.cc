@@ -157,6 +157,25 @@ std::string FormatValue(double v, FigureKind kind) {
   return buf;
 }
 
+// The result's better / same / worse / other counts (CompareResult and
+// SetCompareResult alike).
+template <typename Result>
+void CountVerdict(Verdict v, Result* r) {
+  switch (v) {
+    case Verdict::kBetter:
+      ++r->better;
+      break;
+    case Verdict::kSame:
+      ++r->same;
+      break;
+    case Verdict::kWorse:
+      ++r->worse;
+      break;
+    default:
+      ++r->other;
+  }
+}
+
 std::string FormatDelta(double v, FigureKind kind) {
   if (std::isnan(v)) return "-";
   std::string s = FormatValue(std::fabs(v), kind);
@@ -431,19 +450,7 @@ CompareResult CompareResults(const ResultsFolder& base, const ResultsFolder& can
       if (f.informational && f.verdict != Verdict::kSame) f.verdict = Verdict::kInfo;
       f.regression = f.verdict == Verdict::kWorse;
     }
-    switch (f.verdict) {
-      case Verdict::kBetter:
-        ++result.better;
-        break;
-      case Verdict::kSame:
-        ++result.same;
-        break;
-      case Verdict::kWorse:
-        ++result.worse;
-        break;
-      default:
-        ++result.other;
-    }
+    CountVerdict(f.verdict, &result);
     if (f.verdict == Verdict::kMissing) (has_b ? only_base : only_cand).push_back(f.name);
     result.regression = result.regression || f.regression;
     result.figures.push_back(f);
@@ -808,19 +815,7 @@ SetCompareResult CompareResultSets(const std::filesystem::path& baseline,
       g.verdict = g.informational ? Verdict::kInfo : Verdict::kUnsure;
     }
     if (g.verdict == Verdict::kWorse) g.regression = true;
-    switch (g.verdict) {
-      case Verdict::kBetter:
-        ++result.better;
-        break;
-      case Verdict::kSame:
-        ++result.same;
-        break;
-      case Verdict::kWorse:
-        ++result.worse;
-        break;
-      default:
-        ++result.other;
-    }
+    CountVerdict(g.verdict, &result);
     result.regression = result.regression || g.regression;
   }
   result.figures = std::move(figures);
