@@ -207,6 +207,40 @@ TEST(Mvs, RestingHandIsKeptOnEverySeedBeyondChance) {
   }
 }
 
+// summary.json splits the invalid edges by the contact they cross: the
+// counts add up to graph.csv's, and on hand_on_hip the contact with the most
+// of them is the resting left hand's (on the pelvis, the thigh or the torso).
+TEST(Mvs, InvalidEdgesAreSplitByContact) {
+  const fs::path run =
+      RunPipeline(SyntheticSequence("hand_on_hip", 3.0), "hand_on_hip_by_contact");
+  const Json summary = ReadJsonFile(run / "summary.json");
+  const Json& contacts = summary["graph"]["invalid_by_contact"];
+  ASSERT_TRUE(contacts.is_object());
+  ASSERT_GT(contacts.size(), 0u);
+  double naive = 0, refined = 0, previous = 1e30;
+  for (const auto& [name, e] : contacts.items()) {
+    naive += e["naive"].AsNumber();
+    refined += e["refined"].AsNumber();
+    EXPECT_LE(e["naive"].AsNumber(), previous) << name << ": not sorted";
+    previous = e["naive"].AsNumber();
+  }
+  const auto rows = ReadCsv(run / "graph.csv");
+  const int in = Column(rows[0], "invalid_naive"),
+            ir = Column(rows[0], "invalid_refined");
+  double csv_naive = 0, csv_refined = 0;
+  for (size_t r = 1; r < rows.size(); ++r) {
+    csv_naive += std::stod(rows[r][in]);
+    csv_refined += std::stod(rows[r][ir]);
+  }
+  EXPECT_EQ(naive, csv_naive);
+  EXPECT_EQ(refined, csv_refined);
+  const std::string top = contacts.items()[0].first;
+  EXPECT_TRUE(top == "Pelvis-LHand" || top == "LHand-LThigh" || top == "Torso-LHand")
+      << top;
+  EXPECT_NE(ReadFile(run / "report.md").find("## Invalid edges by contact"),
+            std::string::npos);
+}
+
 // Issue 6's acceptance figures, NOT MET on arms_cross, so disabled (run it
 // with --gtest_also_run_disabled_tests). Measured on main with the default
 // contact band (mvs.refine.contact_fraction 0.1, contact_edges between), 3 s,

@@ -63,6 +63,27 @@ TEST(Report, TablesHoldOurFiguresBesideThePapers) {
   EXPECT_NE(md.find("no plots"), std::string::npos);
 }
 
+TEST(Report, ContactTableListsTheBiggestContactsAndSumsTheRest) {
+  const Json g = ParseJson(
+      R"({"invalid_by_contact": {"Pelvis-LHand": {"naive": 100, "refined": 20, "kept_pct": 20},
+          "LHand-LThigh": {"naive": 40, "refined": 10, "kept_pct": 25},
+          "Torso-LHand": {"naive": 10, "refined": 0, "kept_pct": 0},
+          "LThigh-RThigh": {"naive": 10, "refined": 5, "kept_pct": 50}}})",
+      "graph");
+  const ReportTable t = ContactTable(g, 2);
+  ASSERT_EQ(t.rows.size(), 3u);
+  EXPECT_EQ(t.rows[0], (std::vector<std::string>{"Pelvis-LHand", "100", "20", "20.0"}));
+  EXPECT_EQ(t.rows[1][0], "LHand-LThigh");
+  EXPECT_EQ(t.rows[2], (std::vector<std::string>{"the other 2", "20", "5", "25.0"}));
+  EXPECT_TRUE(
+      ContactTable(ParseJson(R"({"invalid_by_contact": null})", "g")).rows.empty());
+  EXPECT_TRUE(ContactTable(Json()).rows.empty());
+  // Rendered without a title: no "###" line (report.md gives its own heading).
+  ReportTable untitled = t;
+  untitled.title.clear();
+  EXPECT_EQ(RenderMarkdown(untitled).rfind("| contact |", 0), 0u);
+}
+
 TEST(Report, MvsOffLeavesGraphTablesOut) {
   fs::path dir = ScratchDir("report_mvs_off") / "run";
   FixtureSpec spec;

@@ -429,6 +429,28 @@ TEST(CountEdgeValidity, FormatDefinition) {
   EXPECT_EQ(ev.unknown, 2);
 }
 
+TEST(CountEdgeValidity, InvalidEdgesAreSplitByContact) {
+  // LHand on the pelvis twice, LHand-RHand once, a hand of subject 0 on
+  // subject 1's torso once; the LHand-LForearm and Pelvis-Pelvis edges are valid.
+  const int lh = LabelOf(0, kLHand), pel = LabelOf(0, kPelvis), rh = LabelOf(0, kRHand),
+            other = LabelOf(1, kTorso), lfa = LabelOf(0, kLForearm);
+  const Graph g =
+      MakeGraph(6, {{0, 1, 1}, {0, 5, 1}, {0, 2, 1}, {2, 3, 1}, {0, 4, 1}, {1, 5, 1}});
+  const EdgeValidity ev = CountEdgeValidity(g, {lh, pel, rh, other, lfa, pel});
+  EXPECT_EQ(ev.invalid, 4);
+  EXPECT_EQ(ev.invalid_by_contact[ContactIndex(lh, pel)], 2);
+  EXPECT_EQ(ev.invalid_by_contact[ContactIndex(pel, lh)], 2);  // either order
+  EXPECT_EQ(ev.invalid_by_contact[ContactIndex(lh, rh)], 1);
+  EXPECT_EQ(ev.invalid_by_contact[0], 1);  // two subjects
+  int64_t sum = 0;
+  for (int64_t n : ev.invalid_by_contact) sum += n;
+  EXPECT_EQ(sum, ev.invalid);
+  EXPECT_EQ(ContactName(ContactIndex(lh, pel)), "Pelvis-LHand");
+  EXPECT_EQ(ContactName(ContactIndex(LabelOf(0, kRForearm), LabelOf(0, kLForearm))),
+            "LForearm-RForearm");
+  EXPECT_EQ(ContactName(ContactIndex(rh, other)), "two subjects");
+}
+
 TEST(CompareLabels, CountsOverKnownTruth) {
   const LabelAgreement a = CompareLabels({kHead, kTorso, 0, kHead, kHead},
                                          {kHead, kHead, kHead, 0, LabelOf(1, kHead)});

@@ -98,6 +98,8 @@ struct SubjectRecord {
   int64_t rejected_a = -1, rejected_b = -1, rejected_c = -1;
   int64_t contact_removed = -1;  // mvs.refine.contact_fraction
   int64_t invalid_naive = -1, invalid_refined = -1, valid_naive = -1, valid_refined = -1;
+  // The invalid edges by the contact they cross (geometry/body.h ContactIndex).
+  ContactCounts invalid_naive_by_contact{}, invalid_refined_by_contact{};
   // MVS labelling statistics; -1 where not computed.
   int64_t label_points = -1, unambiguous = -1, tie = -1, fallback_3d = -1, unlabelled = -1;
   // The vote's labels against the truth labels, and per truth segment (index

@@ -312,7 +312,8 @@ std::string RenderText(const ReportTable& t) {
 std::string RenderMarkdown(const ReportTable& t) {
   const std::vector<bool> numeric = NumericColumns(t);
   std::ostringstream s;
-  s << "### " << t.title << "\n\n|";
+  if (!t.title.empty()) s << "### " << t.title << "\n\n";
+  s << '|';
   for (const std::string& h : t.header) s << ' ' << h << " |";
   s << "\n|";
   for (size_t c = 0; c < t.header.size(); ++c) s << (numeric[c] ? "---:|" : "---|");
@@ -364,10 +365,40 @@ ReportTable LandmarksTable(const ResultsFolder& r) {
   return t;
 }
 
+ReportTable ContactTable(const Json& graph, size_t max_rows) {
+  ReportTable t;
+  t.title = "Invalid edges by contact (summary.json graph.invalid_by_contact)";
+  t.header = {"contact", "naive edges", "refined edges", "kept (%)"};
+  if (!graph.is_object() || !graph["invalid_by_contact"].is_object()) return t;
+  const auto& items = graph["invalid_by_contact"].items();  // most naive edges first
+  double rest_naive = 0, rest_refined = 0;
+  size_t rest = 0;
+  for (size_t i = 0; i < items.size(); ++i) {
+    const Json& e = items[i].second;
+    const double n = e["naive"].AsNumber(), m = e["refined"].AsNumber();
+    if (i < max_rows) {
+      t.rows.push_back({items[i].first, Fmt("%.0f", n), Fmt("%.0f", m),
+                        n > 0 ? Fmt("%.1f", 100 * m / n) : "-"});
+    } else {
+      rest_naive += n;
+      rest_refined += m;
+      ++rest;
+    }
+  }
+  if (rest > 0)
+    t.rows.push_back(
+        {"the other " + std::to_string(rest), Fmt("%.0f", rest_naive),
+         Fmt("%.0f", rest_refined),
+         rest_naive > 0 ? Fmt("%.1f", 100 * rest_refined / rest_naive) : "-"});
+  return t;
+}
+
 std::vector<ReportTable> ReportTables(const ResultsFolder& r) {
   std::vector<ReportTable> tables = {Headline(r), Outcomes(r), Joints(r)};
   if (r.has_latency) tables.push_back(Latency(r));
   if (r.has_graph) tables.push_back(GraphTable(r));
+  if (ReportTable c = ContactTable(r.summary["graph"]); !c.rows.empty())
+    tables.push_back(std::move(c));
   if (r.has_labels) tables.push_back(LabelsTable(r));
   if (!std::isnan(r.Figure("labels.truth_correct_pct")))
     tables.push_back(LabelSegmentsTable(r));

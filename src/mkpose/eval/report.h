@@ -19,7 +19,12 @@ struct ReportTable {
   std::vector<std::vector<std::string>> rows;
 };
 std::string RenderText(const ReportTable& table);
-std::string RenderMarkdown(const ReportTable& table);
+std::string RenderMarkdown(const ReportTable& table);  // no ### line for an empty title
+
+// summary.json's graph.invalid_by_contact (`graph`: the graph block) as a
+// table: the contacts with the most naive invalid edges (up to `max_rows`),
+// the rest summed in one row; no rows when the block has none.
+ReportTable ContactTable(const Json& graph, size_t max_rows = 10);
 
 // The tables of a results folder, in report order: headline vs the paper,
 // frame-set outcomes, per joint, latency per stage, graph and labels (when

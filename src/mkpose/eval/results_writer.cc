@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "mkpose/eval/json.h"
+#include "mkpose/eval/report.h"
 #include "mkpose/geodesic/landmarks.h"
 #include "mkpose/util/error.h"
 
@@ -272,6 +273,10 @@ void ResultsWriter::Add(const FrameRecord& r) {
         invalid_refined_sum_ += s.invalid_refined;
         valid_naive_sum_ += s.valid_naive;
         valid_refined_sum_ += s.valid_refined;
+        for (int c = 0; c < kNumContactCells; ++c) {
+          contact_naive_sum_[c] += s.invalid_naive_by_contact[c];
+          contact_refined_sum_[c] += s.invalid_refined_by_contact[c];
+        }
       }
     }
     if (labels_.is_open() && s.label_points >= 0) {
@@ -371,6 +376,54 @@ std::string ResultsWriter::LatencyCsv() const {
   return s.str();
 }
 
+Json ResultsWriter::GraphBlock() const {
+  if (!(header_.mvs_enabled && header_.mvs_available && graph_rows_ > 0)) return Json();
+  Json g = Json::Object();
+  g.Set("naive_edges_mean",
+        std::round(static_cast<double>(naive_sum_) / graph_rows_ * 100) / 100);
+  g.Set("refined_edges_mean",
+        std::round(static_cast<double>(refined_sum_) / graph_rows_ * 100) / 100);
+  g.Set("fewer_edges_pct",
+        Json::NumberOrNull(Pct(naive_sum_ - refined_sum_, naive_sum_)));
+  g.Set("rejected_a_pct", Json::NumberOrNull(Pct(rejected_sum_[0], naive_sum_)));
+  g.Set("rejected_b_pct", Json::NumberOrNull(Pct(rejected_sum_[1], naive_sum_)));
+  g.Set("rejected_c_pct", Json::NumberOrNull(Pct(rejected_sum_[2], naive_sum_)));
+  g.Set("contact_removed_pct", Json::NumberOrNull(Pct(contact_removed_sum_, naive_sum_)));
+  const bool truth = truth_graph_rows_ > 0;
+  g.Set("invalid_naive_pct",
+        truth ? Json::NumberOrNull(Pct(invalid_naive_sum_, naive_sum_)) : Json());
+  g.Set("invalid_refined_pct",
+        truth ? Json::NumberOrNull(Pct(invalid_refined_sum_, refined_sum_)) : Json());
+  g.Set(
+      "invalid_kept_pct",
+      truth ? Json::NumberOrNull(Pct(invalid_refined_sum_, invalid_naive_sum_)) : Json());
+  g.Set("valid_kept_pct",
+        truth ? Json::NumberOrNull(Pct(valid_refined_sum_, valid_naive_sum_)) : Json());
+  // Which self-contacts the invalid edges cross, most naive edges first (ties
+  // in cell order): where the refinement succeeds and where it does not.
+  if (truth) {
+    std::vector<int> cells;
+    for (int c = 0; c < kNumContactCells; ++c)
+      if (contact_naive_sum_[c] > 0 || contact_refined_sum_[c] > 0) cells.push_back(c);
+    std::stable_sort(cells.begin(), cells.end(), [&](int a, int b) {
+      return contact_naive_sum_[a] > contact_naive_sum_[b];
+    });
+    Json contacts = Json::Object();
+    for (int c : cells) {
+      Json e = Json::Object();
+      e.Set("naive", static_cast<double>(contact_naive_sum_[c]));
+      e.Set("refined", static_cast<double>(contact_refined_sum_[c]));
+      e.Set("kept_pct",
+            Json::NumberOrNull(Pct(contact_refined_sum_[c], contact_naive_sum_[c])));
+      contacts.Set(ContactName(c), e);
+    }
+    g.Set("invalid_by_contact", contacts);
+  } else {
+    g.Set("invalid_by_contact", Json());
+  }
+  return g;
+}
+
 std::string ResultsWriter::SummaryJson(double wall_seconds) const {
   Json j = Json::Object();
   j.Set("mkpose_version", MKPOSE_VERSION_STRING);
@@ -412,26 +465,7 @@ std::string ResultsWriter::SummaryJson(double wall_seconds) const {
   j.Set("latency_ms", latency);
   j.Set("mvs_enabled", header_.mvs_enabled);
   j.Set("mvs_available", header_.mvs_available);
-  if (header_.mvs_enabled && header_.mvs_available && graph_rows_ > 0) {
-    Json g = Json::Object();
-    g.Set("naive_edges_mean", std::round(static_cast<double>(naive_sum_) / graph_rows_ * 100) / 100);
-    g.Set("refined_edges_mean", std::round(static_cast<double>(refined_sum_) / graph_rows_ * 100) / 100);
-    g.Set("fewer_edges_pct", Json::NumberOrNull(Pct(naive_sum_ - refined_sum_, naive_sum_)));
-    g.Set("rejected_a_pct", Json::NumberOrNull(Pct(rejected_sum_[0], naive_sum_)));
-    g.Set("rejected_b_pct", Json::NumberOrNull(Pct(rejected_sum_[1], naive_sum_)));
-    g.Set("rejected_c_pct", Json::NumberOrNull(Pct(rejected_sum_[2], naive_sum_)));
-    g.Set("contact_removed_pct", Json::NumberOrNull(Pct(contact_removed_sum_, naive_sum_)));
-    const bool truth = truth_graph_rows_ > 0;
-    g.Set("invalid_naive_pct", truth ? Json::NumberOrNull(Pct(invalid_naive_sum_, naive_sum_)) : Json());
-    g.Set("invalid_refined_pct",
-          truth ? Json::NumberOrNull(Pct(invalid_refined_sum_, refined_sum_)) : Json());
-    g.Set("invalid_kept_pct",
-          truth ? Json::NumberOrNull(Pct(invalid_refined_sum_, invalid_naive_sum_)) : Json());
-    g.Set("valid_kept_pct", truth ? Json::NumberOrNull(Pct(valid_refined_sum_, valid_naive_sum_)) : Json());
-    j.Set("graph", g);
-  } else {
-    j.Set("graph", Json());
-  }
+  j.Set("graph", GraphBlock());
   if (header_.mvs_enabled && header_.mvs_available && label_points_ > 0) {
     Json l = Json::Object();
     l.Set("unambiguous_pct", Json::NumberOrNull(Pct(unambiguous_, label_points_)));
@@ -630,6 +664,12 @@ std::string ResultsWriter::ReportMd(double wall_seconds) const {
                     Pct(segment_correct_[k], segment_known_[k]));
       s << line;
     }
+  }
+  // Which self-contacts the refinement cuts and which it does not (the table
+  // `mkpose report` shows from summary.json, without its own title here).
+  if (ReportTable c = ContactTable(GraphBlock()); !c.rows.empty()) {
+    c.title.clear();
+    s << "\n## Invalid edges by contact (sec. 2.2)\n\n" << RenderMarkdown(c);
   }
   if (AnyLandmarkSought()) {
     // How the landmark stage fares: a limb whose landmark is often missing,

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "mkpose/eval/json.h"
 #include "mkpose/eval/records.h"
 #include "mkpose/util/stats.h"
 
@@ -82,6 +83,9 @@ class ResultsWriter {
   int64_t graph_rows_ = 0, naive_sum_ = 0, refined_sum_ = 0, invalid_naive_sum_ = 0,
           invalid_refined_sum_ = 0, valid_naive_sum_ = 0, valid_refined_sum_ = 0,
           truth_graph_rows_ = 0, rejected_sum_[3] = {0, 0, 0}, contact_removed_sum_ = 0;
+  ContactCounts contact_naive_sum_{}, contact_refined_sum_{};  // invalid edges by contact
+  // summary.json's graph block (null when no graph was scored).
+  Json GraphBlock() const;
   int64_t dropped_points_ = 0;
   int64_t label_points_ = 0, unambiguous_ = 0, tie_ = 0, fallback_ = 0, unlabelled_ = 0;
   // Against the truth labels, over the rows that were scored: the vote's

@@ -446,6 +446,8 @@ RunSummary RunSequence(const fs::path& sequence, const fs::path& out,
       sr.invalid_refined = so.invalid_refined;
       sr.valid_naive = so.valid_naive;
       sr.valid_refined = so.valid_refined;
+      sr.invalid_naive_by_contact = so.invalid_naive_by_contact;
+      sr.invalid_refined_by_contact = so.invalid_refined_by_contact;
       sr.label_points = so.label_points;
       sr.unambiguous = so.unambiguous;
       sr.tie = so.tie;

@@ -16,6 +16,11 @@ const char* SegmentName(int segment) {
   return segment >= 0 && segment <= kNumSegments ? kSegmentNames[segment] : "?";
 }
 
+std::string ContactName(int index) {
+  if (index == 0) return "two subjects";
+  return std::string(SegmentName(index / 16)) + "-" + SegmentName(index % 16);
+}
+
 const char* JointName(int joint) {
   return joint >= 0 && joint < kNumJoints ? kJointNames[joint] : "?";
 }

@@ -98,4 +98,19 @@ inline bool EdgeInvalid(int label_a, int label_b) {
             SegmentOfLabel(label_b)) & 1u);
 }
 
+// Invalid edges by the contact they cross (issue 6's statistics, per kind of
+// self-contact): a cell per unordered pair of segments of one subject
+// (ContactIndex = 16 * lower + higher segment) and cell 0 for an edge between
+// two subjects. Only the cells of invalid pairs are ever counted.
+constexpr int kNumContactCells = 256;
+using ContactCounts = std::array<int64_t, kNumContactCells>;
+// The cell of an invalid edge's two labels (LabelOf() values, both nonzero).
+inline int ContactIndex(int label_a, int label_b) {
+  if (SubjectOfLabel(label_a) != SubjectOfLabel(label_b)) return 0;
+  const int a = SegmentOfLabel(label_a), b = SegmentOfLabel(label_b);
+  return a < b ? 16 * a + b : 16 * b + a;
+}
+// "LForearm-RForearm" (lower segment first), "two subjects" for cell 0.
+std::string ContactName(int index);
+
 }  // namespace mkpose

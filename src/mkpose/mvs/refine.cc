@@ -220,9 +220,10 @@ EdgeValidity CountEdgeValidity(const Graph& graph, const std::vector<int>& truth
       const int a = truth_labels[v], b = truth_labels[t];
       if (a == 0 || b == 0)
         ++ev.unknown;
-      else if (EdgeInvalid(a, b))
+      else if (EdgeInvalid(a, b)) {
         ++ev.invalid;
-      else
+        ++ev.invalid_by_contact[ContactIndex(a, b)];
+      } else
         ++ev.valid;
     }
   return ev;

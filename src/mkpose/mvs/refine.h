@@ -106,6 +106,7 @@ struct EdgeValidity {
   int64_t invalid = 0;  // geometry/body.h EdgeInvalid
   int64_t valid = 0;    // both ends known and compatible
   int64_t unknown = 0;  // an end with truth label 0
+  ContactCounts invalid_by_contact{};  // `invalid` split by ContactIndex
 };
 EdgeValidity CountEdgeValidity(const Graph& graph, const std::vector<int>& truth_labels);
 

@@ -600,6 +600,8 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
         so.valid_naive = vn.valid;
         so.invalid_refined = vr.invalid;
         so.valid_refined = vr.valid;
+        so.invalid_naive_by_contact = vn.invalid_by_contact;
+        so.invalid_refined_by_contact = vr.invalid_by_contact;
       }
     }
 

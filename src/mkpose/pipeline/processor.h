@@ -70,6 +70,9 @@ struct SubjectOutput {
   int64_t naive_edges = -1, refined_edges = -1, rejected_a = -1, rejected_b = -1,
           rejected_c = -1, contact_removed = -1, invalid_naive = -1, invalid_refined = -1,
           valid_naive = -1, valid_refined = -1;
+  // invalid_naive / invalid_refined split by the contact they cross (zero
+  // without truth).
+  ContactCounts invalid_naive_by_contact{}, invalid_refined_by_contact{};
   int64_t label_points = -1, unambiguous = -1, tie = -1, fallback_3d = -1, unlabelled = -1;
   // The vote's labels against the truth labels (not scored without truth),
   // and per truth segment (index segment - 1).
