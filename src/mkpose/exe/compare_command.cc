@@ -68,10 +68,12 @@ int RunCompare(int argc, char** argv) {
   const std::vector<std::string> positional = args.Positional();
   if (positional.size() != 2) throw UsageError("expected BASELINE and CANDIDATE folders");
   const std::filesystem::path base_dir = positional[0], cand_dir = positional[1];
-  std::string bl = std::filesystem::path(base_dir).lexically_normal().filename().string(),
-              cl = std::filesystem::path(cand_dir).lexically_normal().filename().string();
-  if (bl.empty()) bl = base_dir.parent_path().filename().string();
-  if (cl.empty()) cl = cand_dir.parent_path().filename().string();
+  // Column names: the folders' last names ("runs/base/" is "base").
+  auto name_of = [](const std::filesystem::path& p) {
+    const std::filesystem::path n = p.lexically_normal();
+    return (n.has_filename() ? n : n.parent_path()).filename().string();
+  };
+  std::string bl = name_of(base_dir), cl = name_of(cand_dir);
   if (have_labels) {
     const size_t comma = labels.find(',');
     if (comma == std::string::npos) throw UsageError("--labels needs two names: A,B");
