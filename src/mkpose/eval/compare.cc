@@ -515,6 +515,26 @@ CompareResult CompareResults(const ResultsFolder& base, const ResultsFolder& can
   return result;
 }
 
+namespace {
+// The rows of a compare table: one line per figure from `row`, with a
+// separator before the first per-joint figure; then the warnings and the
+// verdict line (CompareResult and SetCompareResult alike).
+template <typename Result, typename Row>
+void WriteTextTable(const Result& r, const Row& row, std::ostringstream* s) {
+  bool joints_header = false;
+  for (const auto& f : r.figures) {
+    if (f.per_joint && !joints_header) {
+      *s << "-- per joint (joints.csv)\n";
+      joints_header = true;
+    }
+    *s << row(f);
+  }
+  for (const std::string& warning : r.warnings) *s << "warning: " << warning << '\n';
+  *s << (r.regression ? "REGRESSION: " : "no regression: ") << r.worse << " worse, "
+     << r.better << " better, " << r.same << " same, " << r.other << " other\n";
+}
+}  // namespace
+
 std::string FormatCompareText(const CompareResult& r, const std::string& bl,
                               const std::string& cl) {
   size_t w = 6;
@@ -525,23 +545,18 @@ std::string FormatCompareText(const CompareResult& r, const std::string& bl,
                 static_cast<int>(w), "figure", bl.substr(0, 14).c_str(),
                 cl.substr(0, 14).c_str(), "delta", "tolerance", "verdict");
   s << buf;
-  bool joints_header = false;
-  for (const auto& f : r.figures) {
-    if (f.per_joint && !joints_header) {
-      s << "-- per joint (joints.csv)\n";
-      joints_header = true;
-    }
-    std::snprintf(buf, sizeof(buf), "%-*s  %14s  %14s  %12s  %10s  %s%s\n",
-                  static_cast<int>(w), f.name.c_str(),
-                  FormatValue(f.baseline, f.kind).c_str(),
-                  FormatValue(f.candidate, f.kind).c_str(),
-                  FormatDelta(f.delta, f.kind).c_str(), f.tolerance_text.c_str(),
-                  VerdictName(f.verdict), f.regression ? "  <-- regression" : "");
-    s << buf;
-  }
-  for (const std::string& warning : r.warnings) s << "warning: " << warning << '\n';
-  s << (r.regression ? "REGRESSION: " : "no regression: ") << r.worse << " worse, "
-    << r.better << " better, " << r.same << " same, " << r.other << " other\n";
+  WriteTextTable(
+      r,
+      [&](const FigureComparison& f) {
+        std::snprintf(buf, sizeof(buf), "%-*s  %14s  %14s  %12s  %10s  %s%s\n",
+                      static_cast<int>(w), f.name.c_str(),
+                      FormatValue(f.baseline, f.kind).c_str(),
+                      FormatValue(f.candidate, f.kind).c_str(),
+                      FormatDelta(f.delta, f.kind).c_str(), f.tolerance_text.c_str(),
+                      VerdictName(f.verdict), f.regression ? "  <-- regression" : "");
+        return std::string(buf);
+      },
+      &s);
   return s.str();
 }
 
@@ -863,27 +878,21 @@ std::string FormatSetCompareText(const SetCompareResult& r, const std::string& b
                 static_cast<int>(w), "figure", (bl.substr(0, 9) + " mean").c_str(),
                 (cl.substr(0, 9) + " mean").c_str(), "delta", "+/=/-", "p", "verdict");
   s << buf;
-  bool joints_header = false;
-  for (const auto& f : r.figures) {
-    if (f.per_joint && !joints_header) {
-      s << "-- per joint (joints.csv)\n";
-      joints_header = true;
-    }
-    const std::string counts = SetCounts(f);
-    char p[32];
-    std::snprintf(p, sizeof(p), "%.4f", f.p);
-    std::snprintf(buf, sizeof(buf), "%-*s  %14s  %14s  %12s  %10s  %8s  %s%s\n",
-                  static_cast<int>(w), f.name.c_str(),
-                  FormatValue(f.baseline_mean, f.kind).c_str(),
-                  FormatValue(f.candidate_mean, f.kind).c_str(),
-                  FormatDelta(f.delta_mean, f.kind).c_str(), counts.c_str(), p,
-                  VerdictName(f.verdict), f.regression ? "  <-- regression" : "");
-    s << buf;
-  }
-  for (const std::string& warning : r.warnings) s << "warning: " << warning << '\n';
-  s << (r.regression ? "REGRESSION: " : "no regression: ") << r.worse << " worse, "
-    << r.better << " better, " << r.same << " same, " << r.other << " other"
-    << "\n(+/=/-: pairs better / same / worse beyond tolerance, ~k/n: k of n pairs"
+  WriteTextTable(
+      r,
+      [&](const SetFigureComparison& f) {
+        char p[32];
+        std::snprintf(p, sizeof(p), "%.4f", f.p);
+        std::snprintf(buf, sizeof(buf), "%-*s  %14s  %14s  %12s  %10s  %8s  %s%s\n",
+                      static_cast<int>(w), f.name.c_str(),
+                      FormatValue(f.baseline_mean, f.kind).c_str(),
+                      FormatValue(f.candidate_mean, f.kind).c_str(),
+                      FormatDelta(f.delta_mean, f.kind).c_str(), SetCounts(f).c_str(), p,
+                      VerdictName(f.verdict), f.regression ? "  <-- regression" : "");
+        return std::string(buf);
+      },
+      &s);
+  s << "(+/=/-: pairs better / same / worse beyond tolerance, ~k/n: k of n pairs"
        " changed; p: two-sided sign test)\n";
   return s.str();
 }
