@@ -139,6 +139,19 @@ TEST_F(Cli, CompareSetsOfRuns) {
   EXPECT_EQ(o.status, 1);
   EXPECT_NE(o.text.find("--alpha = 1 must be a number in (0, 1)"), std::string::npos)
       << o.text;
+  o = Mkpose("compare --show 'Worker1.Head.median_m' " + Q(root / "base") + " " +
+             Q(root / "worse"));
+  EXPECT_NE(o.text.find("Worker1.Head.median_m by pair"), std::string::npos) << o.text;
+  o = Mkpose("compare --show nothing.like.it " + Q(root / "base") + " " +
+             Q(root / "worse"));
+  EXPECT_EQ(o.status, 1);
+  EXPECT_NE(o.text.find("--show nothing.like.it: no figure"), std::string::npos)
+      << o.text;
+  EXPECT_EQ(o.text.find("6 pairs"), std::string::npos) << "printed before the error";
+  EXPECT_EQ(Mkpose("compare --show x " + Q(root / "base" / "seed1") + " " +
+                   Q(root / "same" / "seed1"))
+                .status,
+            2);
   fs::remove_all(root / "same" / "seed4");
   o = Mkpose("compare " + Q(root / "base") + " " + Q(root / "same"));
   EXPECT_EQ(o.status, 1);

@@ -327,6 +327,26 @@ TEST(CompareSets, OneBadSeedIsUnsureNotARegression) {
   EXPECT_FALSE(CompareResultSets(s.base, s.cand, loose).regression);
 }
 
+TEST(CompareSets, ShowPrintsAFigurePairByPair) {
+  const Sets s = WriteSets({0.012, 0.0, -0.012}, "show");
+  const SetCompareResult r = CompareResultSets(s.base, s.cand, CompareOptions());
+  const auto& f = FindSet(r, "error_vicon_m.median");
+  ASSERT_EQ(f.each.size(), 3u);
+  EXPECT_EQ(f.each_pair, (std::vector<std::string>{"seed1", "seed2", "seed3"}));
+  EXPECT_EQ(f.each[0].verdict, Verdict::kWorse);
+  EXPECT_EQ(f.each[1].verdict, Verdict::kSame);
+  EXPECT_EQ(f.each[2].verdict, Verdict::kBetter);
+  const std::string text =
+      FormatSetFigurePairs(r, {"error_vicon_m.med*"}, "base", "cand");
+  EXPECT_NE(text.find("error_vicon_m.median by pair (tolerance 0.005; unsure"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("seed1"), std::string::npos);
+  EXPECT_NE(text.find("+0.012000  worse"), std::string::npos) << text;
+  EXPECT_NE(text.find("-0.012000  better"), std::string::npos) << text;
+  EXPECT_THROW(FormatSetFigurePairs(r, {"no.such.*"}, "base", "cand"), OptionError);
+}
+
 TEST(CompareSets, RunsPairByNameInNaturalOrder) {
   const Sets s = WriteSets(std::vector<double>(11, 0.0), "natural");
   const SetCompareResult r = CompareResultSets(s.base, s.cand, CompareOptions());

@@ -764,6 +764,8 @@ SetCompareResult CompareResultSets(const std::filesystem::path& baseline,
         per_figure.emplace_back();
       }
       per_figure[i].push_back(f);
+      figures[i].each.push_back(f);
+      figures[i].each_pair.push_back(name);
     }
     for (const std::string& w : one.warnings) {
       auto it = std::find_if(warnings.begin(), warnings.end(),
@@ -894,6 +896,44 @@ std::string FormatSetCompareText(const SetCompareResult& r, const std::string& b
       &s);
   s << "(+/=/-: pairs better / same / worse beyond tolerance, ~k/n: k of n pairs"
        " changed; p: two-sided sign test)\n";
+  return s.str();
+}
+
+std::string FormatSetFigurePairs(const SetCompareResult& r,
+                                 const std::vector<std::string>& globs,
+                                 const std::string& bl, const std::string& cl) {
+  std::ostringstream s;
+  for (const std::string& g : globs) {
+    bool any = false;
+    for (const SetFigureComparison& f : r.figures) {
+      if (!GlobMatch(g, f.name)) continue;
+      any = true;
+      size_t w = 4;
+      for (const std::string& p : f.each_pair) w = std::max(w, p.size());
+      s << "\n"
+        << f.name << " by pair (tolerance " << f.tolerance_text << "; "
+        << VerdictName(f.verdict) << " over the pairs):\n";
+      char buf[256];
+      std::snprintf(buf, sizeof(buf), "  %-*s  %14s  %14s  %12s  %s\n",
+                    static_cast<int>(w), "pair", bl.substr(0, 14).c_str(),
+                    cl.substr(0, 14).c_str(), "delta", "verdict");
+      s << buf;
+      for (size_t k = 0; k < f.each.size(); ++k) {
+        const FigureComparison& e = f.each[k];
+        std::snprintf(buf, sizeof(buf), "  %-*s  %14s  %14s  %12s  %s\n",
+                      static_cast<int>(w), f.each_pair[k].c_str(),
+                      FormatValue(e.baseline, e.kind).c_str(),
+                      FormatValue(e.candidate, e.kind).c_str(),
+                      FormatDelta(e.delta, e.kind).c_str(), VerdictName(e.verdict));
+        s << buf;
+      }
+    }
+    if (!any)
+      throw OptionError("--show " + g +
+                        ": no figure of the comparison matches it (figures "
+                        "are named as in the table, e.g. graph.invalid_kept_pct, "
+                        "Worker1.LHand.p90_m, '*.LHand.*')");
+  }
   return s.str();
 }
 

@@ -118,6 +118,10 @@ struct SetFigureComparison {
   double p = 1;  // SignTestP(better, worse)
   Verdict verdict = Verdict::kSame;
   bool regression = false;
+  // Each pair's comparison of this figure, in pair order, and the pair's name
+  // (pairs that evaluate it in neither run are left out).
+  std::vector<FigureComparison> each;
+  std::vector<std::string> each_pair;
 };
 
 struct SetCompareResult {
@@ -145,8 +149,13 @@ SetCompareResult CompareResultSets(const std::filesystem::path& baseline,
 std::string FormatSetCompareText(const SetCompareResult& result,
                                  const std::string& baseline_label,
                                  const std::string& candidate_label);
-// | figure | baseline (mean) | candidate (mean) | delta | better/same/worse | p | verdict
-// |
+// Pair by pair, the figures whose names match one of `globs` (GlobMatch):
+// what `mkpose compare --show` prints. OptionError when a glob matches none.
+std::string FormatSetFigurePairs(const SetCompareResult& result,
+                                 const std::vector<std::string>& globs,
+                                 const std::string& baseline_label,
+                                 const std::string& candidate_label);
+// The set table in markdown: figure, the two means, delta, pairs +/=/-, p, verdict.
 std::string FormatSetCompareMarkdown(const SetCompareResult& result,
                                      const std::string& baseline_label,
                                      const std::string& candidate_label,

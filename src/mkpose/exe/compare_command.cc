@@ -13,7 +13,7 @@ namespace {
 const char kUsage[] =
     "usage: mkpose compare BASELINE CANDIDATE [--tolerance key=value ...]\n"
     "                      [--expect-diff OPTION ...] [--side-by-side [--all-joints]]\n"
-    "                      [--labels NAME1,NAME2] [--alpha P]\n"
+    "                      [--labels NAME1,NAME2] [--alpha P] [--show FIGURE ...]\n"
     "\n"
     "Compares two results folders (or a results/reference/<scenario> folder): every\n"
     "headline figure of summary.json and every per-joint figure of joints.csv, with its\n"
@@ -40,6 +40,8 @@ const char kUsage[] =
     "  --labels A,B           column names (default: the folder names)\n"
     "  --alpha P              sets of runs: the sign test's level (default 0.05; with\n"
     "                         fewer than 6 pairs no figure can reach it)\n"
+    "  --show FIGURE          sets of runs: also print FIGURE (a name or a glob) pair\n"
+    "                         by pair, to see which runs moved\n"
     "\n"
     "Exit status: 0 no regression, 1 a figure is worse beyond its tolerance (or bad\n"
     "input: an incomplete results folder, a bad tolerance), 2 usage.\n";
@@ -63,6 +65,7 @@ int RunCompare(int argc, char** argv) {
     if (alpha.empty() || *end != '\0' || !(options.alpha > 0 && options.alpha < 1))
       throw OptionError("--alpha = " + alpha + " must be a number in (0, 1)");
   }
+  const std::vector<std::string> show = args.Values("--show");
   std::string labels;
   const bool have_labels = args.Value("--labels", &labels);
   const std::vector<std::string> positional = args.Positional();
@@ -93,10 +96,15 @@ int RunCompare(int argc, char** argv) {
       for (const std::string& w : result.warnings)
         std::fprintf(stderr, "mkpose compare: warning: %s\n", w.c_str());
     } else {
-      std::printf("%s", FormatSetCompareText(result, bl, cl).c_str());
+      // The pair-by-pair tables are made first: a --show that matches nothing
+      // is an error before anything is printed.
+      const std::string pairs = FormatSetFigurePairs(result, show, bl, cl);
+      std::printf("%s%s", FormatSetCompareText(result, bl, cl).c_str(), pairs.c_str());
     }
     return result.regression ? 1 : 0;
   }
+  if (!show.empty())
+    throw UsageError("--show is for sets of runs (folders of results folders)");
   const ResultsFolder base = ReadResultsFolder(base_dir, ResultsNeed::kTables);
   const ResultsFolder cand = ReadResultsFolder(cand_dir, ResultsNeed::kTables);
   const CompareResult result = CompareResults(base, cand, options);
