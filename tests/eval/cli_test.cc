@@ -148,6 +148,10 @@ TEST_F(Cli, CompareSetsOfRuns) {
   EXPECT_NE(o.text.find("--show nothing.like.it: no figure"), std::string::npos)
       << o.text;
   EXPECT_EQ(o.text.find("6 pairs"), std::string::npos) << "printed before the error";
+  EXPECT_EQ(Mkpose("compare --show x --side-by-side " + Q(root / "base") + " " +
+                   Q(root / "worse"))
+                .status,
+            2);
   EXPECT_EQ(Mkpose("compare --show x " + Q(root / "base" / "seed1") + " " +
                    Q(root / "same" / "seed1"))
                 .status,

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iterator>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -634,18 +635,6 @@ std::vector<std::pair<std::string, std::filesystem::path>> SweepPointRuns(
 
 }  // namespace
 
-bool IsResultsSet(const std::filesystem::path& dir) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (!SweepPointRuns(dir).empty()) return true;
-  if (!fs::is_directory(dir, ec) || fs::exists(dir / "summary.json", ec)) return false;
-  for (const auto& e : fs::directory_iterator(dir, ec)) {
-    std::error_code e2;
-    if (e.is_directory(e2) && fs::exists(e.path() / "summary.json", e2)) return true;
-  }
-  return false;
-}
-
 namespace {
 
 // "seed2" before "seed10": runs of digits compare as numbers.
@@ -674,28 +663,37 @@ bool NaturalLess(const std::string& a, const std::string& b) {
   return a < b;  // "seed01" and "seed1": any fixed order
 }
 
-// The runs of a set by name, in natural order: its sub-folders that hold a
-// summary.json, or a sweep point's runs (SweepPointRuns). `others` gets the
-// sub-folders that hold none (a run that never finished).
-std::vector<std::pair<std::string, std::filesystem::path>> RunsOfSet(
-    const std::filesystem::path& dir, std::vector<std::string>* others) {
+// The runs of a set by name, in natural order: a sweep point's runs
+// (SweepPointRuns), or the sub-folders that hold a summary.json of a folder
+// that holds none itself. `others` (optional) gets the sub-folders without
+// one (a run that never finished). Empty when `dir` is no set.
+std::vector<std::pair<std::string, std::filesystem::path>> ListRuns(
+    const std::filesystem::path& dir, std::vector<std::string>* others = nullptr) {
   namespace fs = std::filesystem;
   std::vector<std::pair<std::string, fs::path>> runs = SweepPointRuns(dir);
-  if (runs.empty()) {
-    std::error_code ec;
+  std::error_code ec;
+  if (runs.empty() && fs::is_directory(dir, ec) &&
+      !fs::exists(dir / "summary.json", ec)) {
     for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
       std::error_code e2;
       if (!it->is_directory(e2)) continue;
       if (fs::exists(it->path() / "summary.json", e2))
         runs.emplace_back(it->path().filename().string(), it->path());
-      else
+      else if (others != nullptr)
         others->push_back(it->path().filename().string());
     }
     if (ec) throw InputError(dir, "cannot list the folder: " + ec.message());
   }
-  std::sort(others->begin(), others->end(), NaturalLess);
+  if (others != nullptr) std::sort(others->begin(), others->end(), NaturalLess);
   std::sort(runs.begin(), runs.end(),
             [](const auto& a, const auto& b) { return NaturalLess(a.first, b.first); });
+  return runs;
+}
+
+// ListRuns, but a set must hold a run.
+std::vector<std::pair<std::string, std::filesystem::path>> RunsOfSet(
+    const std::filesystem::path& dir, std::vector<std::string>* others) {
+  auto runs = ListRuns(dir, others);
   if (runs.empty())
     throw InputError(dir,
                      "no results folder in it (a set of runs is a folder of results "
@@ -711,6 +709,8 @@ std::string Joined(const std::vector<std::string>& v) {
 }
 
 }  // namespace
+
+bool IsResultsSet(const std::filesystem::path& dir) { return !ListRuns(dir).empty(); }
 
 SetCompareResult CompareResultSets(const std::filesystem::path& baseline,
                                    const std::filesystem::path& candidate,
@@ -742,7 +742,7 @@ SetCompareResult CompareResultSets(const std::filesystem::path& baseline,
   // Each pair as a single comparison, its figures gathered by name in the
   // order they first appear.
   std::vector<SetFigureComparison> figures;
-  std::vector<std::vector<FigureComparison>> per_figure;
+  std::map<std::string, size_t> index;  // figure name -> figures[]
   std::vector<std::pair<std::string, std::vector<std::string>>> warnings;  // text, pairs
   for (size_t k = 0; k < result.pairs.size(); ++k) {
     const std::string& name = result.pairs[k];
@@ -750,9 +750,8 @@ SetCompareResult CompareResultSets(const std::filesystem::path& baseline,
     const ResultsFolder rc = ReadResultsFolder(runs_c[k].second, ResultsNeed::kTables);
     const CompareResult one = CompareResults(rb, rc, options);
     for (const FigureComparison& f : one.figures) {
-      size_t i = 0;
-      while (i < figures.size() && figures[i].name != f.name) ++i;
-      if (i == figures.size()) {
+      const auto [it, added] = index.emplace(f.name, figures.size());
+      if (added) {
         SetFigureComparison g;
         g.name = f.name;
         g.per_joint = f.per_joint;
@@ -761,11 +760,9 @@ SetCompareResult CompareResultSets(const std::filesystem::path& baseline,
         g.informational = f.informational;
         g.tolerance_text = f.tolerance_text;
         figures.push_back(g);
-        per_figure.emplace_back();
       }
-      per_figure[i].push_back(f);
-      figures[i].each.push_back(f);
-      figures[i].each_pair.push_back(name);
+      figures[it->second].each.push_back(f);
+      figures[it->second].each_pair.push_back(name);
     }
     for (const std::string& w : one.warnings) {
       auto it = std::find_if(warnings.begin(), warnings.end(),
@@ -777,10 +774,9 @@ SetCompareResult CompareResultSets(const std::filesystem::path& baseline,
     }
   }
 
-  for (size_t i = 0; i < figures.size(); ++i) {
-    SetFigureComparison& g = figures[i];
+  for (SetFigureComparison& g : figures) {
     bool missing_regression = false;
-    for (const FigureComparison& f : per_figure[i]) {
+    for (const FigureComparison& f : g.each) {
       switch (f.verdict) {
         case Verdict::kMissing:
           ++g.missing;

@@ -16,7 +16,8 @@
 //   DIR/sweep.csv           one row per point, in grid order (figures: the mean
 //                           over the sequences that have them)
 //   DIR/sweep_runs.csv      several sequences only: one row per point and sequence
-//   DIR/best.txt            the best point by the chosen figure
+//   DIR/best.txt            the best point by the chosen figure (with several
+//                           sequences: against the first point, sign test)
 #pragma once
 
 #include <filesystem>

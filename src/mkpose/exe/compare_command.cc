@@ -66,6 +66,8 @@ int RunCompare(int argc, char** argv) {
       throw OptionError("--alpha = " + alpha + " must be a number in (0, 1)");
   }
   const std::vector<std::string> show = args.Values("--show");
+  if (!show.empty() && markdown)
+    throw UsageError("--show prints text tables: it does not go with --side-by-side");
   std::string labels;
   const bool have_labels = args.Value("--labels", &labels);
   const std::vector<std::string> positional = args.Positional();
