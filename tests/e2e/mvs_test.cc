@@ -463,6 +463,54 @@ TEST(Mvs, CapsulesOnTheTruthSkeletonMeetTheFiguresOnArmsCross) {
             lf["truth_previous_contact_correct_pct"].AsNumber());
 }
 
+// How exact the posture must be (mvs.label.skeleton_offset_m and
+// skeleton_jitter_m displace the truth skeleton's joints before the capsules
+// are put on them). Displaced by 4 cm per axis, by one offset for the whole
+// run or anew in every frame set, the capsules lose the contact points: on
+// seeds 1-12 the previous blob's contact labels fall from 70% right to 45%
+// (offsets, two draws) and 55% (jitter), and the invalid edges kept rise from
+// 18% to 26-47% and 44% (README, issue 6's limits); on this seed with the
+// offsets of noise seed 1, 70% -> 35% and 17% -> 49%. The test checks that
+// the options reach the labelling and that both kinds of error cost that
+// much: at least 10 points of each.
+TEST(Mvs, ADisplacedTruthSkeletonLosesTheContacts) {
+  const fs::path seq = SyntheticSequence("arms_cross", 3.0);
+  const std::string source = "mvs.label.previous_source=truth_skeleton";
+  const Json exact = ReadJsonFile(
+      RunPipeline(seq, "arms_cross_truth_skeleton", {source}) / "summary.json");
+  const double exact_right =
+      exact["labels"]["truth_previous_contact_correct_pct"].AsNumber();
+  const double exact_kept = exact["graph"]["invalid_kept_pct"].AsNumber();
+  EXPECT_LE(exact_kept, 20.0);
+  for (const char* noise : {"skeleton_offset_m=0.04", "skeleton_jitter_m=0.04"}) {
+    const Json moved =
+        ReadJsonFile(RunPipeline(seq, std::string("arms_cross_truth_skeleton_") + noise,
+                                 {source, std::string("mvs.label.") + noise}) /
+                     "summary.json");
+    EXPECT_LT(moved["labels"]["truth_previous_contact_correct_pct"].AsNumber(),
+              exact_right - 10)
+        << noise;
+    EXPECT_GT(moved["graph"]["invalid_kept_pct"].AsNumber(), exact_kept + 10) << noise;
+    // The errors are at the contacts: the valid edges stay.
+    EXPECT_GE(moved["graph"]["valid_kept_pct"].AsNumber(), 95.0) << noise;
+  }
+  // Noise on the fitted posture is refused up front: nothing to displace.
+  const fs::path out =
+      fs::path(MKPOSE_TEST_DATA_DIR) / "runs" / "jitter_without_truth_skeleton";
+  fs::remove_all(out);
+  std::string text;
+  EXPECT_EQ(RunMkpose("run " + seq.string() + " --out " + out.string() +
+                          " --quiet --set mvs.label.skeleton_jitter_m=0.02",
+                      &text),
+            1)
+      << text;
+  EXPECT_NE(text.find("skeleton_jitter_m = 0.02 must be 0 unless previous_source is "
+                      "truth_skeleton"),
+            std::string::npos)
+      << text;
+  EXPECT_FALSE(fs::exists(out));
+}
+
 // The truth skeleton has to cover the run: a truth/joints.csv that ends half
 // way stops it at the first frame set whose previous one has no truth joints,
 // naming the option and the frame set, with no results folder left behind.

@@ -207,6 +207,125 @@ TEST(LabelOptions, PreviousSourceValues) {
   EXPECT_NE(why.find("previous_source"), std::string::npos) << why;
 }
 
+// A skeleton with joint j at (j, 0, 1): displacements are easy to read off.
+std::array<Eigen::Vector3d, kNumJoints> LineSkeleton() {
+  std::array<Eigen::Vector3d, kNumJoints> j;
+  for (int k = 0; k < kNumJoints; ++k) j[k] = Eigen::Vector3d(k, 0, 1);
+  return j;
+}
+
+LabelOptions OnTruthSkeleton(double offset_m, double jitter_m) {
+  LabelOptions o;
+  o.previous_source = "truth_skeleton";
+  o.skeleton_offset_m = offset_m;
+  o.skeleton_jitter_m = jitter_m;
+  return o;
+}
+
+// The displacement of every joint, every axis, over `frame_sets` frame sets
+// and `tracks` tracks: the sample standard deviation (the mean is 0).
+double DisplacementStd(const LabelOptions& o, int frame_sets, int tracks) {
+  const auto base = LineSkeleton();
+  double sum = 0, sum2 = 0;
+  int n = 0;
+  for (int t = 0; t < tracks; ++t)
+    for (int f = 0; f < frame_sets; ++f) {
+      const auto moved = PerturbSkeleton(base, o, t, f);
+      for (int j = 0; j < kNumJoints; ++j)
+        for (int a = 0; a < 3; ++a) {
+          const double d = moved[j][a] - base[j][a];
+          sum += d, sum2 += d * d, ++n;
+        }
+    }
+  const double mean = sum / n;
+  return std::sqrt(sum2 / n - mean * mean);
+}
+
+TEST(PerturbSkeleton, NothingWithoutNoise) {
+  const auto base = LineSkeleton();
+  const auto same = PerturbSkeleton(base, OnTruthSkeleton(0, 0), 1, 7);
+  for (int j = 0; j < kNumJoints; ++j) EXPECT_EQ(same[j], base[j]) << JointName(j);
+}
+
+TEST(PerturbSkeleton, AnOffsetIsFixedForTheRunAndJitterIsNewEachFrameSet) {
+  const auto base = LineSkeleton();
+  const LabelOptions offset = OnTruthSkeleton(0.03, 0), jitter = OnTruthSkeleton(0, 0.03);
+  const auto o5 = PerturbSkeleton(base, offset, 1, 5),
+             o6 = PerturbSkeleton(base, offset, 1, 6);
+  const auto j5 = PerturbSkeleton(base, jitter, 1, 5),
+             j6 = PerturbSkeleton(base, jitter, 1, 6);
+  for (int j = 0; j < kNumJoints; ++j) {
+    EXPECT_EQ(o5[j], o6[j]) << JointName(j);
+    EXPECT_NE(j5[j], j6[j]) << JointName(j);
+    EXPECT_NE(o5[j], base[j]) << JointName(j);
+  }
+  // The same draws in every call (no hidden state), another track or seed
+  // other draws.
+  EXPECT_EQ(PerturbSkeleton(base, jitter, 1, 5)[kJLElbow], j5[kJLElbow]);
+  EXPECT_NE(PerturbSkeleton(base, jitter, 2, 5)[kJLElbow], j5[kJLElbow]);
+  LabelOptions other_seed = jitter;
+  other_seed.skeleton_noise_seed = 2;
+  EXPECT_NE(PerturbSkeleton(base, other_seed, 1, 5)[kJLElbow], j5[kJLElbow]);
+  // Both: the displacements add.
+  const auto both = PerturbSkeleton(base, OnTruthSkeleton(0.03, 0.03), 1, 5);
+  for (int j = 0; j < kNumJoints; ++j)
+    EXPECT_NEAR((both[j] - base[j] - (o5[j] - base[j]) - (j5[j] - base[j])).norm(), 0,
+                1e-12);
+}
+
+TEST(PerturbSkeleton, SigmaIsPerAxis) {
+  // Jitter: 20 joints x 3 axes x 200 frame sets = 12000 draws, so the sample
+  // standard deviation is within 3% of sigma (its own sd is ~0.65%).
+  EXPECT_NEAR(DisplacementStd(OnTruthSkeleton(0, 0.02), 200, 1), 0.02, 0.02 * 0.03);
+  // Offsets are fixed per track: 200 tracks give as many draws.
+  EXPECT_NEAR(DisplacementStd(OnTruthSkeleton(0.05, 0), 1, 200), 0.05, 0.05 * 0.03);
+}
+
+TEST(PerturbSkeleton, OnlyTheChosenJoints) {
+  const auto base = LineSkeleton();
+  LabelOptions o = OnTruthSkeleton(0.03, 0.01);
+  o.skeleton_noise_joints = "arms+Head";
+  const auto moved = PerturbSkeleton(base, o, 1, 3);
+  for (int j = 0; j < kNumJoints; ++j) {
+    const bool chosen = j == kJHead || (j >= kJLShoulder && j <= kJRHand);
+    EXPECT_EQ(moved[j] != base[j], chosen) << JointName(j);
+  }
+  // A joint's draws do not depend on which others are displaced.
+  LabelOptions all = o;
+  all.skeleton_noise_joints = "all";
+  EXPECT_EQ(PerturbSkeleton(base, all, 1, 3)[kJLElbow], moved[kJLElbow]);
+  // The groups cover the 20 joints once.
+  o.skeleton_noise_joints = "trunk+arms+legs";
+  const auto every = PerturbSkeleton(base, o, 1, 3);
+  for (int j = 0; j < kNumJoints; ++j) EXPECT_NE(every[j], base[j]) << JointName(j);
+}
+
+TEST(PerturbSkeleton, BadOptionsNameTheOption) {
+  std::string why;
+  // Noise only displaces the truth skeleton.
+  LabelOptions o = OnTruthSkeleton(0.02, 0);
+  o.previous_source = "posture";
+  EXPECT_FALSE(o.Check(&why));
+  EXPECT_NE(why.find("skeleton_offset_m"), std::string::npos) << why;
+  o = OnTruthSkeleton(0, 0.02);
+  o.previous_source = "truth";
+  EXPECT_FALSE(o.Check(&why));
+  EXPECT_NE(why.find("skeleton_jitter_m"), std::string::npos) << why;
+  EXPECT_THROW(PerturbSkeleton(LineSkeleton(), o, 1, 1), OptionError);
+  o = OnTruthSkeleton(-0.01, 0);
+  EXPECT_FALSE(o.Check(&why));
+  EXPECT_NE(why.find("skeleton_offset_m"), std::string::npos) << why;
+  // Unknown joint names, and a list with a comma (the grid's separator).
+  for (const char* bad : {"LElbo", "arms,legs", "", "arms+"}) {
+    o = OnTruthSkeleton(0.02, 0);
+    o.skeleton_noise_joints = bad;
+    EXPECT_FALSE(o.Check(&why)) << bad;
+    EXPECT_NE(why.find("skeleton_noise_joints"), std::string::npos) << why;
+  }
+  o.skeleton_noise_joints = "LElbow+RElbow";
+  EXPECT_TRUE(o.Check(&why)) << why;
+}
+
 TEST(ClosestSegment, SurfaceDistanceThenAxis) {
   SegmentDistance d;
   // 0.25 m from the torso axis: 0.10 m outside the torso; the forearm is farther.

@@ -3,14 +3,51 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
 #include "mkpose/geometry/body.h"
 #include "mkpose/util/check.h"
 #include "mkpose/util/error.h"
 #include "mkpose/util/options.h"
+#include "mkpose/util/random.h"
 
 namespace mkpose {
+
+namespace {
+
+// skeleton_noise_joints as a mask over FORMAT.md's joints: '+'-separated
+// joint names or groups (all, trunk, arms, legs); nullopt (and `why`) when a
+// name is neither.
+std::optional<std::array<bool, kNumJoints>> NoiseJointMask(const std::string& list,
+                                                           std::string* why) {
+  std::array<bool, kNumJoints> mask{};
+  size_t begin = 0;
+  while (begin <= list.size()) {
+    size_t end = list.find('+', begin);
+    if (end == std::string::npos) end = list.size();
+    const std::string name = list.substr(begin, end - begin);
+    int first = -1, last = -1;  // the joints [first, last] the name stands for
+    if (name == "all") first = 0, last = kNumJoints - 1;
+    if (name == "trunk") first = kJHead, last = kJPelvis;
+    if (name == "arms") first = kJLShoulder, last = kJRHand;
+    if (name == "legs") first = kJLHip, last = kJRFoot;
+    for (int j = 0; j < kNumJoints && first < 0; ++j)
+      if (name == JointName(j)) first = last = j;
+    if (first < 0) {
+      std::string names;
+      for (int j = 0; j < kNumJoints; ++j) names += std::string(", ") + JointName(j);
+      *why = "\"" + name + "\" is neither a joint nor a group (all, trunk, arms, legs" +
+             names + "; several joined by '+')";
+      return std::nullopt;
+    }
+    for (int j = first; j <= last; ++j) mask[j] = true;
+    begin = end + 1;
+  }
+  return mask;
+}
+
+}  // namespace
 
 void LabelOptions::Register(OptionRegistry* r, const std::string& prefix) {
   r->Add(prefix + ".capsule_margin_m", &capsule_margin_m,
@@ -35,6 +72,18 @@ void LabelOptions::Register(OptionRegistry* r, const std::string& prefix) {
          "(truth/joints.csv)",
          {"posture", "truth", "truth_at_contacts", "truth_outside_contacts",
           "truth_skeleton"});
+  r->Add(prefix + ".skeleton_offset_m", &skeleton_offset_m,
+         "previous_source = truth_skeleton only: each truth joint displaced by one fixed "
+         "random offset for the whole run, sigma per axis (m; 0: none)");
+  r->Add(prefix + ".skeleton_jitter_m", &skeleton_jitter_m,
+         "previous_source = truth_skeleton only: each truth joint displaced anew in "
+         "every frame set, sigma per axis (m; 0: none)");
+  r->Add(prefix + ".skeleton_noise_seed", &skeleton_noise_seed,
+         "the seed of skeleton_offset_m's and skeleton_jitter_m's draws");
+  r->Add(prefix + ".skeleton_noise_joints", &skeleton_noise_joints,
+         "the joints skeleton_offset_m and skeleton_jitter_m displace: FORMAT.md's "
+         "joint names or the groups all, trunk (Head to Pelvis), arms (shoulders to "
+         "hands), legs (hips to feet), joined by '+' (arms+Head)");
   r->Add(prefix + ".carried_votes", &carried_votes,
          "the vote's labels that previous_votes carries: all, or confident (no tie, no "
          "3D fallback, no camera voting for a non-adjacent segment)",
@@ -58,6 +107,19 @@ bool LabelOptions::Check(std::string* why) const {
                       "truth_skeleton");
   MKPOSE_CHECK_OPTION(carried_votes == "all" || carried_votes == "confident", carried_votes,
                       "all or confident");
+  MKPOSE_CHECK_OPTION_GE(skeleton_offset_m, 0.0);
+  MKPOSE_CHECK_OPTION_GE(skeleton_jitter_m, 0.0);
+  // They displace the truth skeleton's joints; there is nothing else to displace.
+  const bool on_truth_skeleton = previous_source == "truth_skeleton";
+  MKPOSE_CHECK_OPTION(skeleton_offset_m == 0 || on_truth_skeleton, skeleton_offset_m,
+                      "0 unless previous_source is truth_skeleton");
+  MKPOSE_CHECK_OPTION(skeleton_jitter_m == 0 || on_truth_skeleton, skeleton_jitter_m,
+                      "0 unless previous_source is truth_skeleton");
+  std::string bad;
+  if (!NoiseJointMask(skeleton_noise_joints, &bad)) {
+    *why = "skeleton_noise_joints = \"" + skeleton_noise_joints + "\": " + bad;
+    return false;
+  }
   return true;
 }
 
@@ -114,6 +176,32 @@ std::vector<int> LabelPreviousPoints(const std::vector<Eigen::Vector3f>& points,
   s.unlabelled = s.points - s.labelled - s.filled;
   if (stats != nullptr) *stats = s;
   return labels;
+}
+
+std::array<Eigen::Vector3d, kNumJoints> PerturbSkeleton(
+    const std::array<Eigen::Vector3d, kNumJoints>& joints, const LabelOptions& options,
+    int track, int64_t frame_set) {
+  std::string why;
+  if (!options.Check(&why)) throw OptionError(why);
+  if (options.skeleton_offset_m == 0 && options.skeleton_jitter_m == 0) return joints;
+  const std::array<bool, kNumJoints> mask =
+      *NoiseJointMask(options.skeleton_noise_joints, &why);
+  // One stream per (seed, track, joint) for the fixed offset, and one per
+  // (seed, track, joint, frame set) for the jitter: a joint's draws do not
+  // depend on which other joints are displaced.
+  const uint64_t base = HashCombine(static_cast<uint64_t>(options.skeleton_noise_seed),
+                                    static_cast<uint64_t>(track));
+  std::array<Eigen::Vector3d, kNumJoints> out = joints;
+  for (int j = 0; j < kNumJoints; ++j) {
+    if (!mask[j]) continue;
+    const uint64_t joint_seed = HashCombine(base, static_cast<uint64_t>(j));
+    Rng offset(joint_seed);
+    Rng jitter(HashCombine(joint_seed, static_cast<uint64_t>(frame_set) + 1));
+    for (int a = 0; a < 3; ++a)
+      out[j][a] += options.skeleton_offset_m * offset.Normal() +
+                   options.skeleton_jitter_m * jitter.Normal();
+  }
+  return out;
 }
 
 std::vector<int> SubstituteTruthLabels(std::vector<int> labels,

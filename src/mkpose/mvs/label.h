@@ -3,10 +3,12 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "mkpose/geometry/body.h"
 #include "mkpose/geometry/distance.h"
 
 namespace mkpose {
@@ -76,6 +78,23 @@ struct LabelOptions {
   // radii): a diagnostic that splits the gap into what the fit's errors cost
   // and what the capsule shape model itself does.
   std::string previous_source = "posture";
+  // With previous_source = truth_skeleton only (a diagnostic, like it): the
+  // truth joints are displaced before the capsules are put on them, to
+  // measure how exact a posture must be for the vote and the refinement to
+  // work, and what kind of error hurts them. skeleton_offset_m: each joint
+  // gets one fixed random offset for the whole run, N(0, sigma^2) per axis (a
+  // posture wrong by the same amount in every frame set); skeleton_jitter_m:
+  // a fresh one in every frame set (a posture that shakes). Both may be set;
+  // the displacements add. Drawn from skeleton_noise_seed, the track and the
+  // joint (and the frame set, for the jitter): the same in every run and
+  // whatever the thread count. skeleton_noise_joints: the joints displaced,
+  // FORMAT.md's names or the groups all, trunk (Head, Neck, Torso, Pelvis),
+  // arms (shoulders to hands) and legs (hips to feet), joined by '+'
+  // ("arms+Head"; '+', so that a sweep's comma-separated grid can vary it).
+  double skeleton_offset_m = 0.0;
+  double skeleton_jitter_m = 0.0;
+  int skeleton_noise_seed = 1;
+  std::string skeleton_noise_joints = "all";
   // Which of the vote's labels previous_votes carries to the next frame set.
   // "all": every label the vote gave. "confident" (default): only those it
   // was sure of (mvs/vote.h ConfidentLabels: no tie, no 3D fallback, no
@@ -133,6 +152,15 @@ std::vector<int> SubstituteTruthLabels(std::vector<int> labels,
                                        const std::vector<int>& truth,
                                        const std::vector<uint8_t>& contact,
                                        bool at_contacts);
+
+// LabelOptions::previous_source = truth_skeleton: `joints` (one subject's,
+// FORMAT.md order) displaced as options.skeleton_offset_m, skeleton_jitter_m,
+// skeleton_noise_seed and skeleton_noise_joints say, for `track` at
+// `frame_set` (the frame set whose truth the joints are). Unchanged when both
+// sigmas are 0. Throws OptionError on bad options (LabelOptions::Check).
+std::array<Eigen::Vector3d, kNumJoints> PerturbSkeleton(
+    const std::array<Eigen::Vector3d, kNumJoints>& joints, const LabelOptions& options,
+    int track, int64_t frame_set);
 
 // The closest segment in 3D (sec. 2.1's tie-break and no-vote fallback) among
 // the labels in `candidates` (empty: among all), as a LabelOf() value; 0 when

@@ -532,8 +532,10 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
                 " has no truth skeleton (no truth/joints.csv frame at that time, a "
                 "joint not visible there, or no subject matched to the track)");
           // A previous posture means a tracker: the capsules take its radii.
+          // Displaced first, as mvs.label.skeleton_offset_m / _jitter_m say.
           const auto on_truth = CapsulesFromJoints(
-              *prev.truth_skeleton, trackers.at(part.track).dimensions().radius);
+              PerturbSkeleton(*prev.truth_skeleton, o.mvs.label, part.track, prev.frame),
+              trackers.at(part.track).dimensions().radius);
           posture[0].capsules.assign(on_truth.begin(), on_truth.end());
         }
         if (options.mvs_needs_truth_labels() && prev.truth.size() != prev.points.size())
