@@ -468,11 +468,11 @@ TEST(Mvs, CapsulesOnTheTruthSkeletonMeetTheFiguresOnArmsCross) {
 // are put on them). Displaced by 4 cm per axis, by one offset for the whole
 // run or anew in every frame set, the capsules lose the contact points: on
 // seeds 1-12 the previous blob's contact labels fall from 70% right to 45%
-// (offsets, two draws) and 55% (jitter), and the invalid edges kept rise from
-// 18% to 26-47% and 44% (README, issue 6's limits); on this seed with the
-// offsets of noise seed 1, 70% -> 35% and 17% -> 49%. The test checks that
-// the options reach the labelling and that both kinds of error cost that
-// much: at least 10 points of each.
+// (offsets, 2 draws) and 53% (jitter), and the invalid edges kept rise from
+// 18% to 37% (26-47% by draw) and 40% (README, issue 6's limits); on this
+// seed with noise seed 1's offsets, 70% -> 35% and 17% -> 49%. The test
+// checks that the options reach the labelling and that both kinds of error
+// cost that much: at least 10 points of each.
 TEST(Mvs, ADisplacedTruthSkeletonLosesTheContacts) {
   const fs::path seq = SyntheticSequence("arms_cross", 3.0);
   const std::string source = "mvs.label.previous_source=truth_skeleton";
