@@ -281,7 +281,11 @@ TEST(Mvs, InvalidEdgesAreSplitByContact) {
 // below), and 13-25% / 25-36% on hand_on_hip, where the capsules themselves
 // fall short at the hand on the hip. A posture that is only better is not
 // enough: capsules fitted to the truth labels (a diagnostic) lost no hand in
-// 12 seeds but kept 31% / 44% of the invalid edges. And the contact points
+// 12 seeds but kept 31% / 44% of the invalid edges. How exact it must be
+// (ADisplacedTruthSkeletonLosesTheContacts below): the truth skeleton's arm
+// joints displaced at random by 1 / 2 / 4 cm per axis keep 20 / 25 / 34% on
+// arms_cross (36 / 44 / 47% on hand_on_hip), the trunk's by 4 cm 19% / 17%,
+// while the fitted elbows are 20-40 cm off in the hold. And the contact points
 // are all of it: their truth labels alone meet the figures
 // (TruthAtTheContactsAloneMeetsTheIssueFigures below).
 TEST_P(SelfContact, DISABLED_IssueFiguresRefinedGraphDropsInvalidEdgesAndImprovesExtremities) {
