@@ -148,6 +148,10 @@ options:
   mvs.label.contested: axis
   mvs.label.previous_votes: fill_and_keep
   mvs.label.previous_source: posture
+  mvs.label.skeleton_offset_m: 0
+  mvs.label.skeleton_jitter_m: 0
+  mvs.label.skeleton_noise_seed: 1
+  mvs.label.skeleton_noise_joints: all
   mvs.label.carried_votes: confident
   mvs.refine.combine: union
   mvs.refine.rule_a: true
