@@ -177,6 +177,20 @@ void CountVerdict(Verdict v, Result* r) {
   }
 }
 
+// --side-by-side without --all-joints: the headline figures and each
+// subject's All row, not every joint (single and set tables alike).
+template <typename Figure>
+bool LeftOutOfHeadline(const Figure& f, bool headline_only) {
+  return headline_only && f.per_joint && f.name.find(".All.") == std::string::npos;
+}
+
+// A sign test's p in the set tables.
+std::string FormatP(double p) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.4f", p);
+  return buf;
+}
+
 std::string FormatDelta(double v, FigureKind kind) {
   if (std::isnan(v)) return "-";
   std::string s = FormatValue(std::fabs(v), kind);
@@ -567,8 +581,7 @@ std::string FormatCompareMarkdown(const CompareResult& r, const std::string& bl,
   s << "| figure | " << bl << " | " << cl << " | delta | verdict |\n";
   s << "|---|---:|---:|---:|---|\n";
   for (const auto& f : r.figures) {
-    if (headline_only && f.per_joint && f.name.find(".All.") == std::string::npos)
-      continue;
+    if (LeftOutOfHeadline(f, headline_only)) continue;
     s << "| " << f.name << " | " << FormatValue(f.baseline, f.kind) << " | "
       << FormatValue(f.candidate, f.kind) << " | " << FormatDelta(f.delta, f.kind)
       << " | " << (f.regression ? "**" : "") << VerdictName(f.verdict)
@@ -632,10 +645,6 @@ std::vector<std::pair<std::string, std::filesystem::path>> SweepPointRuns(
   }
   return runs;
 }
-
-}  // namespace
-
-namespace {
 
 // "seed2" before "seed10": runs of digits compare as numbers.
 bool NaturalLess(const std::string& a, const std::string& b) {
@@ -879,14 +888,13 @@ std::string FormatSetCompareText(const SetCompareResult& r, const std::string& b
   WriteTextTable(
       r,
       [&](const SetFigureComparison& f) {
-        char p[32];
-        std::snprintf(p, sizeof(p), "%.4f", f.p);
         std::snprintf(buf, sizeof(buf), "%-*s  %14s  %14s  %12s  %10s  %8s  %s%s\n",
                       static_cast<int>(w), f.name.c_str(),
                       FormatValue(f.baseline_mean, f.kind).c_str(),
                       FormatValue(f.candidate_mean, f.kind).c_str(),
-                      FormatDelta(f.delta_mean, f.kind).c_str(), SetCounts(f).c_str(), p,
-                      VerdictName(f.verdict), f.regression ? "  <-- regression" : "");
+                      FormatDelta(f.delta_mean, f.kind).c_str(), SetCounts(f).c_str(),
+                      FormatP(f.p).c_str(), VerdictName(f.verdict),
+                      f.regression ? "  <-- regression" : "");
         return std::string(buf);
       },
       &s);
@@ -940,14 +948,11 @@ std::string FormatSetCompareMarkdown(const SetCompareResult& r, const std::strin
     << " (mean) | delta | pairs +/=/- | p | verdict |\n";
   s << "|---|---:|---:|---:|---:|---:|---|\n";
   for (const auto& f : r.figures) {
-    if (headline_only && f.per_joint && f.name.find(".All.") == std::string::npos)
-      continue;
-    char p[32];
-    std::snprintf(p, sizeof(p), "%.4f", f.p);
+    if (LeftOutOfHeadline(f, headline_only)) continue;
     s << "| " << f.name << " | " << FormatValue(f.baseline_mean, f.kind) << " | "
       << FormatValue(f.candidate_mean, f.kind) << " | "
-      << FormatDelta(f.delta_mean, f.kind) << " | " << SetCounts(f) << " | " << p << " | "
-      << (f.regression ? "**" : "") << VerdictName(f.verdict)
+      << FormatDelta(f.delta_mean, f.kind) << " | " << SetCounts(f) << " | "
+      << FormatP(f.p) << " | " << (f.regression ? "**" : "") << VerdictName(f.verdict)
       << (f.regression ? "**" : "") << " |\n";
   }
   if (!r.warnings.empty()) {
