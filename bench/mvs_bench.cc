@@ -259,16 +259,18 @@ void BM_Refine(benchmark::State& state) {
   voter.SetPrevious(setup.cameras, 0, 2, scene.previous, setup.labels, {}, scene.posture);
   const VoteResult r = voter.Vote(scene.current, {});
   RefineStats s;
-  // Arg 1: the default (with the contact vertices); 0: sec. 2.2's rules alone.
+  // Arg 1: the default (the contact band's vertices hung as leaves); 2: the
+  // band with contact_edges = between; 0: sec. 2.2's rules alone.
   RefineOptions o;
   if (state.range(0) == 0) o.contact_fraction = 0;
+  if (state.range(0) == 2) o.contact_edges = "between";
   for (auto _ : state)
     benchmark::DoNotOptimize(RefineGraph(scene.naive, r.labels, o, &s));
   state.counters["naive_edges"] = static_cast<double>(s.naive_edges);
   state.counters["refined_edges"] = static_cast<double>(s.refined_edges);
   state.counters["contact_vertices"] = static_cast<double>(s.contact_vertices);
 }
-BENCHMARK(BM_Refine)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Refine)->Arg(1)->Arg(2)->Arg(0)->Unit(benchmark::kMillisecond);
 
 // The budget: one frame set = one new flow image per camera (4 views),
 // labelling the previous blob, voting over 2-frame chains, refining the graph.

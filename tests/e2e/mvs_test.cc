@@ -177,14 +177,21 @@ TEST(Mvs, RestingHandIsKeptAtContactOnset) {
 // seeds, p = 1/32; seeds 1-12 at 3 s: 39 -> 4.9 cm on 12 of 12), and no
 // extremity's median error may be worse beyond chance (the issue's "head,
 // hand and foot errors are lower with MVS"; they are within the 5 mm
-// tolerance on every seed).
+// tolerance on every seed). And every seed meets the issue's edge figures:
+// at most 20% of the invalid edges kept, at least 95% of the valid ones
+// (measured 4.0-7.9% and >= 98.2%; with contact_edges=between 15-22%).
 TEST(Mvs, RestingHandIsKeptOnEverySeedBeyondChance) {
   const fs::path root = fs::path("hand_on_hip_sets");
   for (int seed = 1; seed <= 6; ++seed) {
     const fs::path seq = SyntheticSequence("hand_on_hip", 2.0, seed);
     const std::string run = "seed" + std::to_string(seed);
     RunPipeline(seq, (root / "naive" / run).string(), {"mvs.enabled=false"});
-    RunPipeline(seq, (root / "mvs" / run).string());
+    const Json summary =
+        ReadJsonFile(RunPipeline(seq, (root / "mvs" / run).string()) / "summary.json");
+    const Json& g = summary["graph"];
+    ASSERT_TRUE(g.is_object()) << run;
+    EXPECT_LE(g["invalid_kept_pct"].AsNumber(), 20.0) << run;
+    EXPECT_GE(g["valid_kept_pct"].AsNumber(), 95.0) << run;
   }
   const fs::path runs = fs::path(MKPOSE_TEST_DATA_DIR) / "runs" / root;
   const SetCompareResult r =
@@ -241,64 +248,47 @@ TEST(Mvs, InvalidEdgesAreSplitByContact) {
             std::string::npos);
 }
 
-// Issue 6's acceptance figures, NOT MET on arms_cross, so disabled (run it
-// with --gtest_also_run_disabled_tests). Measured on main with the default
-// contact band (mvs.refine.contact_fraction 0.1, contact_edges between), 3 s,
-// seeds 1-12 (this test runs seed 1): hand_on_hip keeps 14-27% of the naive
-// invalid edges (mean 19.8%, seed 1 19%), valid >= 98.3%, extremity median
-// below the naive graph's on all twelve; arms_cross keeps 22-58% (mean 45%,
-// seed 1 22%), valid >= 97.4%, extremity median below naive on 10 of 12
-// (within 0.5 mm on the others). sec. 2.2's rules alone: 35-51% and 59-75%.
-// What limits arms_cross is the labels, not the refinement: with the previous
-// blob's truth labels (mvs.label.previous_source=truth) the same vote and
-// refinement keep 7-13% on both scenarios; with the posture's labels the
-// hands' labels swap where they pass each other (views/votes.csv at frame set
-// 52 of seed 1: each camera's votes for hand points about half wrong, with
-// DIS at any preset or Farneback: two ~15 px hands moving ~10 px per frame
-// set in opposite directions), the tracker gives the hand extrema to the
-// hands by nearness to the previous posture and swaps them (seeds 1-24: with
-// truth previous labels on 5, 12 without posture.min_hand_separation_m; with
-// the posture's labels on 10, 15 before posture.max_arm_secondary_jump_m),
-// the carried votes spread
-// the swap (fill_and_keep gives the points outside every capsule their
-// carried label: ~100-200 non-adjacent wrong labels per frame set after the
-// crossing on seed 1, against ~50 from the capsules alone), and the hands are
-// then lost for the rest of the sequence on most seeds, with or without the
-// MVS. summary.json's labels.truth_correct_pct puts a figure on the labels:
-// 85-88% of the points right on hand_on_hip, 83-87% on arms_cross (seeds
-// 1-12), 97-98% with truth previous labels (seed 1). labels.truth_previous_*
-// shows where the contacts' errors begin: the previous blob's labels, before
-// the vote, are 62% right / 12% non-adjacent at its contacts on hand_on_hip
-// and 45% / 30% on arms_cross (12-seed means), and the vote ends at 65 / 15
-// and 47 / 34; from truth previous labels (100%) at 89-91 / 6-7 (seed 1).
-// labels.truth_votes_* traces the wrong camera votes to their source: 61% /
-// 91% of them repeat a wrong previous label (inherited), 27% / 3% cross from
-// a rightly labelled other part (spilled), and from truth previous labels the
-// crossings alone are 0.08-0.18% of the votes, as with the posture's. On
-// arms_cross the fit's errors are the gap: the same capsules on the truth
-// skeleton (previous_source=truth_skeleton) keep 15-22% / 13-20% with / without
-// the carried votes (CapsulesOnTheTruthSkeletonMeetTheFiguresOnArmsCross
-// below), and 13-25% / 25-36% on hand_on_hip, where the capsules themselves
-// fall short at the hand on the hip. A posture that is only better is not
-// enough: capsules fitted to the truth labels (a diagnostic) lost no hand in
-// 12 seeds but kept 31% / 44% of the invalid edges. How exact it must be
-// (ADisplacedTruthSkeletonLosesTheContacts below): the truth skeleton's arm
-// joints displaced at random by 1 / 2 / 4 cm per axis keep 20 / 25 / 34% on
-// arms_cross (36 / 44 / 47% on hand_on_hip), the trunk's by 4 cm 19% / 17%,
-// while the fitted elbows are 20-40 cm off in the hold. And the contact points
-// are all of it: their truth labels alone meet the figures
-// (TruthAtTheContactsAloneMeetsTheIssueFigures below).
-TEST_P(SelfContact, DISABLED_IssueFiguresRefinedGraphDropsInvalidEdgesAndImprovesExtremities) {
-  const MvsAndNaiveRuns r = RunBoth(GetParam());
+// Issue 6's acceptance figures: the refined graph keeps at most 20% of the
+// naive graph's invalid edges and at least 95% of its valid ones, and the
+// head, hand and foot errors are lower than with the naive graph.
+void ExpectIssueFigures(const std::string& scenario) {
+  const MvsAndNaiveRuns r = RunBoth(scenario);
   const Json& g = r.mvs_summary["graph"];
   ASSERT_TRUE(g.is_object());
-  // Issue 6: the refined graph keeps at most 20% of the naive graph's invalid
-  // edges and at least 95% of its valid ones...
   EXPECT_LE(g["invalid_kept_pct"].AsNumber(), 20.0);
   EXPECT_GE(g["valid_kept_pct"].AsNumber(), 95.0);
-  // ...and the head, hand and foot errors are lower than with the naive graph.
   EXPECT_LT(r.mvs_extremities, r.naive_extremities);
 }
+
+// Met on hand_on_hip since the contact band hangs its points as leaves
+// (mvs.refine.contact_edges = leaf): 3 s, seeds 1-24, 4.8-16.4% of the
+// invalid edges kept (mean 8.0%; this seed 5.0%), valid >= 96.6%; with
+// "between" it was 11-42% (mean 20.7%, 9 seeds above 20%).
+TEST(Mvs, IssueFiguresOnHandOnHip) { ExpectIssueFigures("hand_on_hip"); }
+
+// NOT MET on arms_cross, so disabled (run it with
+// --gtest_also_run_disabled_tests): seeds 1-24 keep 15-55% (mean 35.5%, 22
+// above 20%; this seed 36.5%), valid >= 95.0%; "between" kept 22-58% (mean
+// 44.8%). Nearly all the edges left join two points outside the band, one of
+// them on a region the vote labelled wholesale as the part it touches (the
+// left hand as the right upper arm): the fitted posture is the gap, not the
+// refinement. With the previous blob's truth labels
+// (mvs.label.previous_source=truth) the same vote and refinement keep 2-5%,
+// on the truth skeleton's capsules (truth_skeleton) 4-10% on both scenarios
+// (seeds 1-12). The hands' labels swap where they pass each other
+// (views/votes.csv at frame set 52 of seed 1: each camera's votes for hand
+// points about half wrong, with DIS at any preset or Farneback: two ~15 px
+// hands moving ~10 px per frame set in opposite directions), AGEX puts both
+// hand extrema on one hand, or the tracker gives them to the hands by
+// nearness to the previous posture and swaps them, the carried votes spread
+// the swap, and the elbows, whose rings slide onto the chest once the
+// forearms lie on it, are 20-40 cm off in the hold. How exact the posture
+// would have to be (ADisplacedTruthSkeletonLosesTheContacts below, README):
+// the truth skeleton's arm joints displaced at random by 1 / 2 / 4 cm per
+// axis keep 20 / 25 / 34% with "between". The contact points are all of it:
+// their truth labels alone meet the figures
+// (TruthAtTheContactsAloneMeetsTheIssueFigures below).
+TEST(Mvs, DISABLED_IssueFiguresOnArmsCross) { ExpectIssueFigures("arms_cross"); }
 
 // The scenario's 3 s sequence run with the previous blob's labels from
 // `source` (mvs.label.previous_source); its refined graph must meet the
@@ -322,8 +312,9 @@ fs::path RunFromSourceMeetingTheFigures(const std::string& scenario,
 
 // The voting and the refinement alone: fed the previous blob's truth labels
 // (mvs.label.previous_source = truth) instead of the fitted posture's, they
-// must meet the issue's figures at the contacts (12 seeds: 7-13% of the
-// invalid edges kept with the default contact band; 18-30% with sec. 2.2's
+// must meet the issue's figures at the contacts (12 seeds: 2-5% of the
+// invalid edges kept with the default contact band, 7-13% with
+// contact_edges = between; 18-30% with sec. 2.2's
 // rules alone, what the transport's precision at the contact leaves: the
 // 15 px + 2 px per flow frame gate, the 3 cm resampling) and keep nearly all
 // valid ones. So a change that breaks the voting shows here even while the
@@ -440,8 +431,9 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, SelfContact, ::testing::Values("hand_on_hip"
 // What the fitted posture's errors cost, apart from the shape model's. sec.
 // 2.1's own labelling (the capsules alone: mvs.label.previous_votes = off) put
 // on the truth skeleton (previous_source = truth_skeleton) instead of the
-// fitted posture meets the issue's figure on arms_cross (seeds 1-12: 13-20% of
-// the invalid edges kept), where on the fitted posture it keeps 59-87%: on the
+// fitted posture meets the issue's figure on arms_cross (seeds 1-12, with
+// contact_edges = between: 13-20% of the invalid edges kept), where on the
+// fitted posture it keeps 59-87%: on the
 // truth skeleton the capsules label the previous blob's contact points right
 // about twice as often (45-52% against 6-26%). (On hand_on_hip the same
 // capsules keep 25-36%: the hand on the hip is where the capsules themselves
@@ -473,8 +465,10 @@ TEST(Mvs, CapsulesOnTheTruthSkeletonMeetTheFiguresOnArmsCross) {
 // run or anew in every frame set, the capsules lose the contact points: on
 // seeds 1-12 the previous blob's contact labels fall from 70% right to 45%
 // (offsets, 2 draws) and 53% (jitter), and the invalid edges kept rise from
-// 18% to 37% (26-47% by draw) and 40% (README, issue 6's limits); on this
-// seed with noise seed 1's offsets, 70% -> 35% and 17% -> 49%. The test
+// 18% to 37% (26-47% by draw) and 40% (README, issue 6's limits; measured
+// with contact_edges = between); on this seed with noise seed 1's offsets,
+// 70% -> 35% and, with the default leaf band, 7% -> 33% (jitter: 52% and
+// 27%). The test
 // checks that the options reach the labelling and that both kinds of error
 // cost that much: at least 10 points of each.
 TEST(Mvs, ADisplacedTruthSkeletonLosesTheContacts) {

@@ -7,6 +7,7 @@
 #include <tuple>
 #include <utility>
 
+#include "mkpose/geodesic/dijkstra.h"
 #include "mkpose/geometry/body.h"
 #include "mkpose/util/error.h"
 
@@ -249,7 +250,7 @@ TEST(RefineGraph, SymmetricInSymmetricOut) {
     for (int& l : labels) l = next(3) == 0 ? 0 : LabelOf(next(2), 1 + next(kNumSegments));
     for (const char* combine : {"union", "intersection"})
       for (double contact : {0.0, 0.1, 0.5})
-        for (const char* edges : {"between", "all"}) {
+        for (const char* edges : {"leaf", "between", "all"}) {
           RefineOptions o;
           o.combine = combine;
           o.contact_fraction = contact;
@@ -315,8 +316,8 @@ TEST(RefineGraph, TheContactBandIsCutThrough) {
   // the mislabelled points in them) have mixed neighbourhoods, the edges
   // between them go, so no bridge is left, and every band point keeps its
   // edges into its own part.
-  const RefineOptions o;
-  ASSERT_EQ(o.contact_edges, "between");
+  RefineOptions o;
+  o.contact_edges = "between";
   RefineStats s;
   const Graph refined = RefineGraph(c.naive, c.labels, o, &s);
   const EdgeValidity r = CountEdgeValidity(refined, c.truth);
@@ -355,6 +356,171 @@ TEST(RefineGraph, TheContactBandIsCutThrough) {
     }
   EXPECT_GT(sa.contact_removed, s.contact_removed);
   ExpectCountsAddUp(sa);
+
+  // "leaf" (the default): each band point keeps one edge, to the point 3 cm
+  // straight across from the band in its own part (its nearest neighbour
+  // outside the band with its label); the two mislabelled points have no
+  // such neighbour within the search radius and keep none. Outside the band
+  // the graph is "all"'s.
+  const RefineOptions leaf;
+  ASSERT_EQ(leaf.contact_edges, "leaf");
+  RefineStats sl;
+  const Graph hung = RefineGraph(c.naive, c.labels, leaf, &sl);
+  EXPECT_EQ(CountEdgeValidity(hung, c.truth).invalid, 0);
+  EXPECT_EQ(sl.contact_vertices, s.contact_vertices);
+  EXPECT_TRUE(IsSymmetric(hung));
+  ExpectCountsAddUp(sl);
+  for (int v = 0; v < static_cast<int>(c.points.size()); ++v) {
+    const int degree = hung.offsets[v + 1] - hung.offsets[v];
+    if (!in_band(v)) {
+      for (int e = isolated.offsets[v]; e < isolated.offsets[v + 1]; ++e)
+        EXPECT_TRUE(HasEdge(hung, v, isolated.targets[e])) << v;
+      continue;
+    }
+    if (v == c.spur || v == c.swapped) {
+      EXPECT_EQ(degree, 0) << v;
+      continue;
+    }
+    ASSERT_EQ(degree, 1) << v;
+    const int t = hung.targets[hung.offsets[v]];
+    EXPECT_FALSE(in_band(t)) << v << " - " << t;
+    EXPECT_EQ(c.labels[t], c.labels[v]) << v << " - " << t;
+    EXPECT_NEAR((c.points[t] - c.points[v]).norm(), 0.03f, 1e-6f) << v << " - " << t;
+  }
+  EXPECT_EQ(sl.refined_edges, sa.refined_edges + (sl.contact_vertices - 2));
+}
+
+// Random graphs: under "leaf" every contact vertex has at most one edge, to
+// its nearest neighbour outside the band with a compatible label (the lowest
+// index on a tie), and it has that edge whenever such a neighbour exists;
+// the edges between vertices outside the band are "all"'s, and so are the
+// geodesic distances between them: a leaf carries no path.
+TEST(RefineGraph, LeafHangsEachContactVertexFromOnePart) {
+  uint32_t state = 777;
+  auto next = [&state](uint32_t m) {
+    state = state * 1664525u + 1013904223u;
+    return (state >> 8) % m;
+  };
+  const int kSegments[] = {kPelvis, kTorso, kLHand, kLForearm, kRHand};
+  int contact_seen = 0, hung_seen = 0;
+  for (int trial = 0; trial < 30; ++trial) {
+    const int n = 40 + static_cast<int>(next(40));
+    std::vector<std::tuple<int, int, float>> edges;
+    for (int a = 0; a < n; ++a)
+      for (int b = a + 1; b < n; ++b)
+        if (next(6) == 0)
+          edges.emplace_back(a, b, 0.01f + 0.001f * static_cast<float>(next(40)));
+    const Graph naive = MakeGraph(n, edges);
+    std::vector<int> labels(n);
+    for (int& l : labels) l = next(6) == 0 ? 0 : kSegments[next(5)];
+    for (double fraction : {0.1, 0.4}) {
+      RefineOptions o;
+      o.contact_fraction = fraction;
+      o.contact_edges = "all";
+      const Graph all = RefineGraph(naive, labels, o);
+      o.contact_edges = "leaf";
+      RefineStats s;
+      const Graph leaf = RefineGraph(naive, labels, o, &s);
+      ASSERT_TRUE(IsSymmetric(leaf));
+      ExpectCountsAddUp(s);
+      // The contact vertices, as RefineOptions defines them.
+      std::vector<bool> contact(n, false);
+      int contacts = 0;
+      for (int v = 0; v < n; ++v) {
+        int rejected = 0;
+        for (int e = naive.offsets[v]; e < naive.offsets[v + 1]; ++e)
+          rejected += labels[v] != 0 && EdgeInvalid(labels[v], labels[naive.targets[e]]);
+        contact[v] = rejected > fraction * naive.degree(v);
+        contacts += contact[v];
+      }
+      ASSERT_EQ(s.contact_vertices, contacts);
+      contact_seen += contacts;
+      for (int v = 0; v < n; ++v) {
+        if (!contact[v]) {
+          for (int e = leaf.offsets[v]; e < leaf.offsets[v + 1]; ++e) {
+            const int t = leaf.targets[e];
+            if (!contact[t]) EXPECT_TRUE(HasEdge(all, v, t)) << v << " - " << t;
+          }
+          for (int e = all.offsets[v]; e < all.offsets[v + 1]; ++e)
+            EXPECT_TRUE(HasEdge(leaf, v, all.targets[e]));
+          continue;
+        }
+        int expected = -1;
+        float nearest = 1e9f;
+        for (int e = naive.offsets[v]; e < naive.offsets[v + 1]; ++e) {
+          const int t = naive.targets[e];
+          if (contact[t] || labels[t] == 0 || EdgeInvalid(labels[v], labels[t])) continue;
+          if (naive.weights[e] < nearest) {
+            nearest = naive.weights[e];
+            expected = t;
+          }
+        }
+        const int degree = leaf.degree(v);
+        if (expected < 0) {
+          EXPECT_EQ(degree, 0) << "trial " << trial << " vertex " << v;
+        } else {
+          ASSERT_EQ(degree, 1) << "trial " << trial << " vertex " << v;
+          EXPECT_EQ(leaf.targets[leaf.offsets[v]], expected) << "trial " << trial;
+          ++hung_seen;
+        }
+      }
+      // Geodesic distances between vertices outside the band.
+      for (int source = 0; source < n; source += 7) {
+        if (contact[source]) continue;
+        std::vector<float> d_leaf, d_all;
+        Dijkstra(leaf, {source}, &d_leaf);
+        Dijkstra(all, {source}, &d_all);
+        for (int v = 0; v < n; ++v)
+          if (!contact[v]) EXPECT_EQ(d_leaf[v], d_all[v]) << source << " -> " << v;
+      }
+    }
+  }
+  // The random graphs do exercise the band and the leaves.
+  EXPECT_GT(contact_seen, 100);
+  EXPECT_GT(hung_seen, 50);
+}
+
+// A mislabelled contact vertex that has a neighbour with its (wrong) label
+// beyond the band keeps that one edge: FORMAT.md calls it invalid and the
+// statistics count it, but it ends in a leaf, so no path runs through it.
+TEST(RefineGraph, AMislabelledLeafIsCountedButCarriesNoPath) {
+  // Pelvis 0 (with pads 5-7) and 1, hand 3 (pads 8-10) and 2, and 4: a pelvis
+  // point the vote labelled RHand, touching both parts.
+  enum { P0, P1, H2, H3, S4, P5, P6, P7, H8, H9, H10 };
+  const Graph naive = MakeGraph(11, {{P0, P5, 0.03f},
+                                     {P0, P6, 0.03f},
+                                     {P0, P7, 0.03f},
+                                     {P0, P1, 0.03f},
+                                     {P0, S4, 0.03f},
+                                     {H3, H8, 0.03f},
+                                     {H3, H9, 0.03f},
+                                     {H3, H10, 0.03f},
+                                     {H3, H2, 0.03f},
+                                     {H3, S4, 0.04f},
+                                     {P1, H2, 0.03f},
+                                     {P1, S4, 0.03f},
+                                     {H2, S4, 0.03f}});
+  std::vector<int> truth(11, kPelvis), labels(11, kPelvis);
+  for (int v : {H2, H3, H8, H9, H10}) truth[v] = labels[v] = kRHand;
+  labels[S4] = kRHand;
+  RefineOptions o;
+  o.contact_fraction = 0.25;  // P1 (2 of 3 rejected), H2 (1 of 3), S4 (2 of 4)
+  RefineStats s;
+  const Graph leaf = RefineGraph(naive, labels, o, &s);
+  EXPECT_EQ(s.contact_vertices, 3);
+  EXPECT_TRUE(HasEdge(leaf, P1, P0));
+  EXPECT_TRUE(HasEdge(leaf, H2, H3));
+  EXPECT_TRUE(HasEdge(leaf, S4, H3));  // the mislabelled one's leaf
+  EXPECT_FALSE(HasEdge(leaf, H2, S4));
+  EXPECT_EQ(leaf.degree(S4), 1);
+  EXPECT_EQ(CountEdgeValidity(leaf, truth).invalid, 1);
+  o.contact_edges = "all";
+  EXPECT_EQ(CountEdgeValidity(RefineGraph(naive, labels, o), truth).invalid, 0);
+  // The distances between the points outside the band are "all"'s.
+  std::vector<float> d_leaf, d_all;
+  Dijkstra(leaf, {P0}, &d_leaf);
+  Dijkstra(RefineGraph(naive, labels, o), {P0}, &d_all);
+  for (int v : {P5, P6, P7, H3, H8, H9, H10}) EXPECT_EQ(d_leaf[v], d_all[v]) << v;
 }
 
 TEST(RefineGraph, ContactNeedsMoreThanTheFraction) {

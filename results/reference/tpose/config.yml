@@ -159,6 +159,6 @@ options:
   mvs.refine.rule_c: true
   mvs.refine.rule_c_other: different
   mvs.refine.contact_fraction: 0.1
-  mvs.refine.contact_edges: between
+  mvs.refine.contact_edges: leaf
   eval.view_frame_set: -1
   eval.max_frame_sets: 0

@@ -29,8 +29,9 @@ void RefineOptions::Register(OptionRegistry* r, const std::string& prefix) {
          "contact band (not in the paper): a labelled vertex more than this fraction "
          "of whose edges rule a rejects is a contact vertex; 0: none");
   r->Add(prefix + ".contact_edges", &contact_edges,
-         "the edges contact vertices lose: between (those joining two of them) or all",
-         {"between", "all"});
+         "the edges contact vertices lose: all but the one to the nearest compatible "
+         "vertex outside the band (leaf), those joining two of them (between), or all",
+         {"leaf", "between", "all"});
 }
 
 bool RefineOptions::Check(std::string* why) const {
@@ -40,8 +41,9 @@ bool RefineOptions::Check(std::string* why) const {
                       rule_c_other, "different or incompatible");
   MKPOSE_CHECK_OPTION(contact_fraction >= 0 && contact_fraction < 1, contact_fraction,
                       "in [0, 1): 0 off");
-  MKPOSE_CHECK_OPTION(contact_edges == "between" || contact_edges == "all", contact_edges,
-                      "between or all");
+  MKPOSE_CHECK_OPTION(
+      contact_edges == "leaf" || contact_edges == "between" || contact_edges == "all",
+      contact_edges, "leaf, between or all");
   return true;
 }
 
@@ -138,6 +140,29 @@ Graph RefineGraph(const Graph& naive, const std::vector<int>& labels,
   }
   const bool use_union = options.combine == "union";
   const bool between = options.contact_edges == "between";
+  // "leaf": each contact vertex keeps the edge to its nearest neighbour outside
+  // the band whose label is compatible with its own (the lowest index on a
+  // tie), -1 when it has none. Such a neighbour is labelled and compatible, so
+  // the rules pass that edge. No contact vertex is another's leaf target, so
+  // every contact vertex ends with at most one edge: it hangs from its part,
+  // and no path between two vertices outside the band runs through it.
+  std::vector<int> leaf;
+  if (options.contact_edges == "leaf") {
+    leaf.assign(n, -1);
+    for (int v = 0; v < n; ++v) {
+      if (!contact[v]) continue;
+      float nearest = inf;
+      for (int e = naive.offsets[v]; e < naive.offsets[v + 1]; ++e) {
+        const int t = naive.targets[e];
+        if (t == v || contact[t] || labels[t] == 0 || EdgeInvalid(labels[v], labels[t]))
+          continue;
+        if (naive.weights[e] < nearest) {
+          nearest = naive.weights[e];
+          leaf[v] = t;
+        }
+      }
+    }
+  }
   // The reverse entry t -> v of each entry v -> t: rows are sorted, so
   // visiting v in order meets the entries u -> t (u < t) of each row t in
   // order too, and one cursor per row finds them (no search per entry). The
@@ -171,7 +196,11 @@ Graph RefineGraph(const Graph& naive, const std::vector<int>& labels,
         keep = use_union && here;  // no reverse entry: nothing passed there
       }
       const bool passed = keep;
-      if (between ? contact[v] && contact[t] : contact[v] || contact[t]) keep = false;
+      if (between ? contact[v] && contact[t] : contact[v] || contact[t]) {
+        const bool hangs = !leaf.empty() &&
+                           ((contact[v] && leaf[v] == t) || (contact[t] && leaf[t] == v));
+        if (!hangs) keep = false;
+      }
       if (v < t) {
         ++s.naive_edges;
         if (keep) {

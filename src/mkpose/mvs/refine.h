@@ -36,28 +36,52 @@ struct RefineOptions {
   // of its two ends differ, and near a contact the vote's boundary between the
   // touching parts is a point or two off the true one (a thigh point under the
   // fingertips labelled LHand, a hand point labelled pelvis), so the edges
-  // between such a point and the other part's boundary points, which carry
-  // the same label, pass the rules and bridge the contact. Both ends of such a
-  // bridge have a mixed neighbourhood: contact vertices. contact_edges says
-  // which edges they lose: "between" (default) the edges joining two contact
-  // vertices, so the band is cut through while each of its points stays joined
-  // to its own part's interior; "all" every edge of a contact vertex.
-  // Synthetic hand_on_hip / arms_cross, 3 s, seeds 1-12 (mean over seeds; with
-  // the tracker of 7d1c25c, posture.max_arm_secondary_jump_m):
-  //                         invalid kept    valid kept  all joints p90 (truth)
-  //   off (sec. 2.2 rules)  46.2 / 67.7%   >= 98.3%    7.8 / 14.2 cm
-  //   between, 0.1          19.8 / 45.4%   >= 97.4%    7.3 / 13.5 cm
-  //   all, 0.1               4.3 / 21.8%   >= 93.4%    8.1 / 13.4 cm
-  //   all, 0.2               8.8 / 33.5%   >= 97.2%    7.7 / 14.1 cm
-  // "all" removes more bridges but also much of a limb lying on another: the
-  // resting arm's elbow on hand_on_hip (LElbow p90 8.7 cm with "between",
-  // 18.7 / 14.2 cm with "all"), and at 0.1 valid edges below the 95%;
-  // "between" halves the resting hand's p90 error (hand_on_hip LHand 9.8 ->
-  // 4.8 cm) and leaves the other joints as they were. With the previous
-  // blob's truth labels (mvs.label.previous_source=truth, the vote alone)
-  // "between" keeps 7-13%, "all" 1-4%, the rules alone 18-30%.
+  // between such a point and the other part's points, which carry the same
+  // label, pass the rules and bridge the contact. Both ends of such a bridge
+  // have a mixed neighbourhood: contact vertices, or a mislabelled contact
+  // vertex and a rightly labelled point beyond the band. contact_edges says
+  // which edges contact vertices lose:
+  //   "leaf" (default): all but one, the edge to the nearest neighbour outside
+  //   the band whose label is compatible with its own. Every contact vertex
+  //   then hangs from one part by one edge (or none), so no path between two
+  //   points outside the band runs through the band: the geodesic distances
+  //   there are those of "all", while the band's points stay in the graph for
+  //   the extrema and the rings (a fingertip on the hip stays the hand's tip).
+  //   The one edge of a mislabelled contact vertex is still an invalid edge,
+  //   and is counted as one, but it ends in a leaf and carries no path.
+  //   "between": the edges joining two contact vertices, so the band is cut
+  //   through while each of its points stays joined to its own part's
+  //   interior; a mislabelled contact vertex keeps its edges to the other
+  //   part's points beyond the band, the bridges that are left.
+  //   "all": every edge of a contact vertex, so the band is isolated (its
+  //   points, alone, fall out of AGEX) and a limb lying on another loses the
+  //   points it touches with: the fingertips, the underside of a forearm.
+  // Synthetic hand_on_hip / arms_cross, 3 s, seeds 1-24 (mean over seeds,
+  // seeds above 20%; all-joint p90 error vs Vicon; mkpose compare on the
+  // sets for the posture):
+  //                         invalid kept             valid kept  all-joint p90
+  //   off (sec. 2.2 rules)  46.3% (24) / 68.0% (24)  >= 98.3%
+  //   between, 0.1          20.7% (9) / 44.8% (24)   >= 97.5%    11.8 / 15.3 cm
+  //   leaf, 0.1              8.0% (0) / 35.5% (22)   >= 95.0%    11.7 / 16.6 cm
+  //   all, 0.1               4.6% (0) / 25.3% (16)   >= 93.4%    13.1 / 17.8 cm
+  // (the naive graph: 15.2 / 22.1 cm). Against "between", "leaf" keeps fewer
+  // invalid edges on all 24 hand_on_hip seeds (at most 16.4%) and on 15 of 24
+  // arms_cross ones (6 more), and no head, hand or foot figure is worse beyond
+  // chance on either scenario (sign test, mkpose compare's tolerances): on
+  // hand_on_hip the posture is the same but for the left wrist's p90 (4.5 ->
+  // 6.2 cm on 11 of 24 seeds), on arms_cross the all-joint p90 is better on
+  // 7 seeds and worse on 13 (p = 0.26), the figure's usual swing there, where
+  // a hand lost or kept at the crossing decides a seed. "all" cuts more on
+  // arms_cross, but costs the posture: on hand_on_hip the resting arm's elbow
+  // p90 9.0 -> 18.0 cm and both shoulders' p90 +4-5 cm on 20 of 24 seeds. On
+  // arms_cross with "leaf" nearly all the kept invalid edges join two points
+  // outside the band, one of them on a region the vote labelled wholesale as
+  // the part it touches (the left hand as the right upper arm): a posture
+  // error, not a bridge the band could cut. With the previous blob's truth
+  // labels (mvs.label.previous_source=truth, the vote alone) "leaf" keeps
+  // 2-5%, "between" 7-13%, "all" 1-4%, the rules alone 18-30% (seeds 1-12).
   double contact_fraction = 0.1;
-  std::string contact_edges = "between";
+  std::string contact_edges = "leaf";
   void Register(OptionRegistry* registry, const std::string& prefix);
   bool Check(std::string* why) const;
 };
