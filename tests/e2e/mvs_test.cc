@@ -59,6 +59,22 @@ void LinkEntriesExcept(const fs::path& from, const fs::path& to,
       fs::create_symlink(fs::absolute(e.path()), to / e.path().filename());
 }
 
+// `mkpose run SEQUENCE --out OUT --quiet --set SET` is refused: exit 1, a
+// message holding each of `says`, and no results folder left behind.
+void ExpectRunRefused(const fs::path& sequence, const fs::path& out,
+                      const std::string& set, const std::vector<std::string>& says) {
+  fs::remove_all(out);
+  std::string text;
+  EXPECT_EQ(RunMkpose("run " + sequence.string() + " --out " + out.string() +
+                          " --quiet --set " + set,
+                      &text),
+            1)
+      << set << ": " << text;
+  for (const std::string& said : says)
+    EXPECT_NE(text.find(said), std::string::npos) << set << ": " << text;
+  EXPECT_FALSE(fs::exists(out)) << set;
+}
+
 class SelfContact : public ::testing::TestWithParam<const char*> {};
 
 // The scenario's 3 s sequence run with the MVS and with the naive graph
@@ -493,20 +509,10 @@ TEST(Mvs, ADisplacedTruthSkeletonLosesTheContacts) {
     EXPECT_GE(moved["graph"]["valid_kept_pct"].AsNumber(), 95.0) << noise;
   }
   // Noise on the fitted posture is refused up front: nothing to displace.
-  const fs::path out =
-      fs::path(MKPOSE_TEST_DATA_DIR) / "runs" / "jitter_without_truth_skeleton";
-  fs::remove_all(out);
-  std::string text;
-  EXPECT_EQ(RunMkpose("run " + seq.string() + " --out " + out.string() +
-                          " --quiet --set mvs.label.skeleton_jitter_m=0.02",
-                      &text),
-            1)
-      << text;
-  EXPECT_NE(text.find("skeleton_jitter_m = 0.02 must be 0 unless previous_source is "
-                      "truth_skeleton"),
-            std::string::npos)
-      << text;
-  EXPECT_FALSE(fs::exists(out));
+  ExpectRunRefused(
+      seq, fs::path(MKPOSE_TEST_DATA_DIR) / "runs" / "jitter_without_truth_skeleton",
+      "mvs.label.skeleton_jitter_m=0.02",
+      {"skeleton_jitter_m = 0.02 must be 0 unless previous_source is truth_skeleton"});
 }
 
 // The truth skeleton has to cover the run: a truth/joints.csv that ends half
@@ -524,18 +530,10 @@ TEST(Mvs, TruthSkeletonEndingEarlyIsAnOptionError) {
   for (int n = 0; n < 5 + 50 && std::getline(in, line); ++n) joints << line << '\n';
   joints.close();
   const fs::path out = fs::path(MKPOSE_TEST_DATA_DIR) / "runs" / "truth_joints_cut_out";
-  fs::remove_all(out);
+  ExpectRunRefused(cut, out, "mvs.label.previous_source=truth_skeleton",
+                   {"mvs.label.previous_source = truth_skeleton: frame set ",
+                    "has no truth skeleton"});
   std::string text;
-  EXPECT_EQ(RunMkpose("run " + cut.string() + " --out " + out.string() +
-                          " --quiet --set mvs.label.previous_source=truth_skeleton",
-                      &text),
-            1)
-      << text;
-  EXPECT_NE(text.find("mvs.label.previous_source = truth_skeleton: frame set "),
-            std::string::npos)
-      << text;
-  EXPECT_NE(text.find("has no truth skeleton"), std::string::npos) << text;
-  EXPECT_FALSE(fs::exists(out));
   // The posture's labels need no truth joints: the same sequence runs.
   EXPECT_EQ(
       RunMkpose("run " + cut.string() + " --out " + out.string() + " --quiet", &text), 0)
@@ -581,32 +579,15 @@ TEST(Mvs, TruthSourceWithoutTruthLabelsIsAnOptionError) {
   yml.replace(at, 12, "synthetic: 0");
   std::ofstream(real / "sequence.yml") << yml;
   const fs::path out = fs::path(MKPOSE_TEST_DATA_DIR) / "runs" / "no_truth_labels_out";
-  fs::remove_all(out);
-  std::string text;
-  for (const char* source : {"truth", "truth_at_contacts", "truth_outside_contacts"}) {
-    EXPECT_EQ(RunMkpose("run " + real.string() + " --out " + out.string() +
-                            " --quiet --set mvs.label.previous_source=" + source,
-                        &text),
-              1)
-        << text;
-    EXPECT_NE(text.find(std::string("mvs.label.previous_source = ") + source),
-              std::string::npos)
-        << text;
-    EXPECT_NE(text.find("truth/ label images"), std::string::npos) << text;
-    EXPECT_FALSE(fs::exists(out));
-  }
+  for (const std::string source :
+       {"truth", "truth_at_contacts", "truth_outside_contacts"})
+    ExpectRunRefused(real, out, "mvs.label.previous_source=" + source,
+                     {"mvs.label.previous_source = " + source, "truth/ label images"});
   // The truth skeleton needs truth/joints.csv, which is gone too.
-  EXPECT_EQ(RunMkpose("run " + real.string() + " --out " + out.string() +
-                          " --quiet --set mvs.label.previous_source=truth_skeleton",
-                      &text),
-            1)
-      << text;
-  EXPECT_NE(
-      text.find("mvs.label.previous_source = truth_skeleton needs the truth joints"),
-      std::string::npos)
-      << text;
-  EXPECT_NE(text.find("joints.csv"), std::string::npos) << text;
-  EXPECT_FALSE(fs::exists(out));
+  ExpectRunRefused(real, out, "mvs.label.previous_source=truth_skeleton",
+                   {"mvs.label.previous_source = truth_skeleton needs the truth joints",
+                    "joints.csv"});
+  std::string text;
   // The same sequence runs with the posture's labels (the default).
   EXPECT_EQ(RunMkpose("run " + real.string() + " --out " + out.string() + " --quiet", &text),
             0)

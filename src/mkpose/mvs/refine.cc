@@ -154,8 +154,8 @@ Graph RefineGraph(const Graph& naive, const std::vector<int>& labels,
       float nearest = inf;
       for (int e = naive.offsets[v]; e < naive.offsets[v + 1]; ++e) {
         const int t = naive.targets[e];
-        if (t == v || contact[t] || labels[t] == 0 || EdgeInvalid(labels[v], labels[t]))
-          continue;
+        // (A loop t == v is skipped too: v itself is a contact vertex.)
+        if (contact[t] || labels[t] == 0 || EdgeInvalid(labels[v], labels[t])) continue;
         if (naive.weights[e] < nearest) {
           nearest = naive.weights[e];
           leaf[v] = t;
@@ -196,11 +196,10 @@ Graph RefineGraph(const Graph& naive, const std::vector<int>& labels,
         keep = use_union && here;  // no reverse entry: nothing passed there
       }
       const bool passed = keep;
-      if (between ? contact[v] && contact[t] : contact[v] || contact[t]) {
-        const bool hangs = !leaf.empty() &&
-                           ((contact[v] && leaf[v] == t) || (contact[t] && leaf[t] == v));
-        if (!hangs) keep = false;
-      }
+      // leaf[] is -1 off the band, so a match means a band vertex's leaf edge.
+      const bool hangs = !leaf.empty() && (leaf[v] == t || leaf[t] == v);
+      if ((between ? contact[v] && contact[t] : contact[v] || contact[t]) && !hangs)
+        keep = false;
       if (v < t) {
         ++s.naive_edges;
         if (keep) {
