@@ -77,8 +77,9 @@ TEST(RunCli, WritesACompleteResultsFolder) {
   const fs::path out = Scratch("complete");
   std::string text;
   ASSERT_EQ(RunMkpose("run " + seq.string() + " --out " + out.string() + " --quiet --threads 1", &text), 0) << text;
-  for (const char* f : {"config.yml", "joints.csv", "frames.csv", "latency.csv", "graph.csv",
-                        "labels.csv", "summary.json", "report.md"})
+  for (const char* f :
+       {"config.yml", "joints.csv", "frames.csv", "latency.csv", "graph.csv",
+        "labels.csv", "segments.csv", "summary.json", "report.md"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   EXPECT_NE(text.find("All"), std::string::npos) << text;  // the per-joint table
   const std::string config = ReadFile(out / "config.yml");

@@ -38,6 +38,7 @@ TEST(ForegroundOnly, ErrorsCloseToTheRawRunOfTheSameScenarioAndSeed) {
   const std::string report = ReadFile(fg / "report.md");
   EXPECT_NE(report.find("not available for this kind of sequence"), std::string::npos) << report;
   EXPECT_FALSE(fs::exists(fg / "graph.csv"));
+  EXPECT_FALSE(fs::exists(fg / "segments.csv"));
 }
 
 // A copy of a foreground-only sequence, for corrupting.

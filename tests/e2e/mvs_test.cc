@@ -2,8 +2,10 @@
 // self-contact scenarios (issue 6's acceptance figures).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <set>
 #include <string>
 
@@ -326,6 +328,70 @@ fs::path RunFromSourceMeetingTheFigures(const std::string& scenario,
   return run;
 }
 
+// segments.csv of a run whose previous labels are the truth (`labels`: its
+// labels.csv rows). Per frame set its rows add up to labels.csv's counts
+// (one subject, so every known point is the blob's); the previous blob's
+// columns say the truth labelled it (every point of a segment labelled so,
+// the centroids the same); and the vote, which moves those labels by a point
+// or two across a boundary, leaves each segment's labelled centroid within
+// 2 cm of its own in most frame sets and never farther than 8 cm, less than
+// half a hand's length (seed 1: at most 1.0 cm on hand_on_hip; 4.9 cm on a
+// hand of arms_cross, where the fingertips cross; with the fitted posture's
+// labels the hands of arms_cross go 20 cm astray there).
+void ExpectSegmentsCsvFromTruth(const fs::path& run,
+                                const std::vector<std::vector<std::string>>& labels) {
+  const auto rows = ReadCsv(run / "segments.csv");
+  ASSERT_GT(rows.size(), 1u);
+  const auto& h = rows[0];
+  const int frame = Column(h, "frame_set"), segment = Column(h, "segment"),
+            known = Column(h, "truth_points"), labelled = Column(h, "labelled_points"),
+            correct = Column(h, "correct"), offset = Column(h, "offset_m"),
+            p_known = Column(h, "previous_truth_points"),
+            p_labelled = Column(h, "previous_labelled_points"),
+            p_correct = Column(h, "previous_correct"),
+            p_offset = Column(h, "previous_offset_m");
+  ASSERT_GE(p_offset, 0);
+  std::map<std::string, std::pair<int64_t, int64_t>> by_frame;  // known, correct
+  std::map<std::string, std::vector<double>> offsets;           // by segment
+  int previous_rows = 0;
+  for (size_t r = 1; r < rows.size(); ++r) {
+    const auto& row = rows[r];
+    auto& f = by_frame[row[frame]];
+    f.first += std::stoll(row[known]);
+    f.second += std::stoll(row[correct]);
+    EXPECT_LE(std::stoll(row[correct]), std::stoll(row[known])) << row[frame];
+    EXPECT_LE(std::stoll(row[correct]), std::stoll(row[labelled])) << row[frame];
+    if (!row[offset].empty()) offsets[row[segment]].push_back(std::stod(row[offset]));
+    if (row[p_known].empty()) continue;
+    ++previous_rows;
+    EXPECT_EQ(row[p_known], row[p_labelled]) << row[frame] << " " << row[segment];
+    EXPECT_EQ(row[p_known], row[p_correct]) << row[frame] << " " << row[segment];
+    if (!row[p_offset].empty()) {
+      EXPECT_EQ(std::stod(row[p_offset]), 0.0) << row[frame];
+    }
+  }
+  EXPECT_GT(previous_rows, 50 * 15);
+  const int l_frame = Column(labels[0], "frame_set"),
+            l_known = Column(labels[0], "truth_known"),
+            l_correct = Column(labels[0], "truth_correct");
+  int scored = 0;
+  for (size_t r = 1; r < labels.size(); ++r) {
+    if (labels[r][l_known].empty()) continue;
+    ++scored;
+    const auto it = by_frame.find(labels[r][l_frame]);
+    ASSERT_NE(it, by_frame.end()) << "frame set " << labels[r][l_frame];
+    EXPECT_EQ(it->second.first, std::stoll(labels[r][l_known])) << labels[r][l_frame];
+    EXPECT_EQ(it->second.second, std::stoll(labels[r][l_correct])) << labels[r][l_frame];
+  }
+  EXPECT_EQ(scored, static_cast<int>(by_frame.size()));
+  EXPECT_EQ(offsets.size(), static_cast<size_t>(kNumSegments));
+  for (auto& [name, v] : offsets) {
+    std::sort(v.begin(), v.end());
+    EXPECT_LE(v[v.size() / 2], 0.02) << name;
+    EXPECT_LE(v.back(), 0.08) << name;
+  }
+}
+
 // The voting and the refinement alone: fed the previous blob's truth labels
 // (mvs.label.previous_source = truth) instead of the fitted posture's, they
 // must meet the issue's figures at the contacts (12 seeds: 2-5% of the
@@ -378,6 +444,7 @@ TEST_P(SelfContact, GivenTruePreviousLabelsTheVoteCutsMostInvalidEdges) {
   EXPECT_EQ(ColumnSum(rows, "votes_spilled"), ColumnSum(rows, "votes_incompatible"));
   EXPECT_EQ(l["truth_votes_inherited_pct"].AsNumber(), 0.0);
   EXPECT_EQ(l["truth_votes_spilled_pct"].AsNumber(), 100.0);
+  ExpectSegmentsCsvFromTruth(run, rows);
   // With that graph the tracker keeps both hands through the contact. On
   // arms_cross AGEX puts two extrema on one hand where the fingertips cross;
   // without posture.min_hand_separation_m the other hand's label takes one and

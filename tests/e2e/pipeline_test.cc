@@ -282,7 +282,8 @@ TEST(Pipeline, ByteIdenticalTablesForAnyThreadCountAndRun) {
   const fs::path b = RunPipeline(seq, "det_t2", {}, 2);
   const fs::path c = RunPipeline(seq, "det_t2_again", {}, 2);
   for (const fs::path& other : {b, c}) {
-    for (const char* f : {"joints.csv", "graph.csv", "labels.csv", "landmarks.csv"})
+    for (const char* f :
+         {"joints.csv", "graph.csv", "labels.csv", "segments.csv", "landmarks.csv"})
       EXPECT_EQ(ReadFile(a / f), ReadFile(other / f)) << f << " differs in " << other;
     EXPECT_EQ(FramesWithoutTimings(a / "frames.csv"), FramesWithoutTimings(other / "frames.csv"));
     EXPECT_EQ(SummaryWithoutTimings(a / "summary.json"),

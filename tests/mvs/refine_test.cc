@@ -439,7 +439,9 @@ TEST(RefineGraph, LeafHangsEachContactVertexFromOnePart) {
         if (!contact[v]) {
           for (int e = leaf.offsets[v]; e < leaf.offsets[v + 1]; ++e) {
             const int t = leaf.targets[e];
-            if (!contact[t]) EXPECT_TRUE(HasEdge(all, v, t)) << v << " - " << t;
+            if (!contact[t]) {
+              EXPECT_TRUE(HasEdge(all, v, t)) << v << " - " << t;
+            }
           }
           for (int e = all.offsets[v]; e < all.offsets[v + 1]; ++e)
             EXPECT_TRUE(HasEdge(leaf, v, all.targets[e]));
@@ -471,7 +473,9 @@ TEST(RefineGraph, LeafHangsEachContactVertexFromOnePart) {
         Dijkstra(leaf, {source}, &d_leaf);
         Dijkstra(all, {source}, &d_all);
         for (int v = 0; v < n; ++v)
-          if (!contact[v]) EXPECT_EQ(d_leaf[v], d_all[v]) << source << " -> " << v;
+          if (!contact[v]) {
+            EXPECT_EQ(d_leaf[v], d_all[v]) << source << " -> " << v;
+          }
       }
     }
   }
@@ -643,6 +647,41 @@ TEST(CompareBlobLabels, ComparesSegmentsWithinTheBlobsSubject) {
   EXPECT_EQ(r.known_by_segment[kTorso - 1], 1);
   EXPECT_EQ(r.correct_by_segment[kTorso - 1], 1);
   EXPECT_EQ(r.known_by_segment[kHead - 1], 0);  // truth 0: not counted
+  // Labelled: the points with a truth label whose label names the segment,
+  // worker 1's hand among them; the head label is on a point without truth.
+  EXPECT_EQ(r.labelled_by_segment[kLHand - 1], 2);
+  EXPECT_EQ(r.labelled_by_segment[kTorso - 1], 2);
+  EXPECT_EQ(r.labelled_by_segment[kHead - 1], 0);
+  // Without points there are no offsets.
+  EXPECT_TRUE(std::isnan(r.offset_by_segment_m[kLHand - 1]));
+}
+
+// The offset is the distance between the centroid of the points labelled
+// with a segment and the centroid of the segment's own points: a hand whose
+// label spilled onto a forearm point 30 cm away moves its labelled centroid.
+TEST(CompareBlobLabels, OffsetIsBetweenTheLabelledAndTheTrueCentroids) {
+  const std::vector<Eigen::Vector3f> points = {
+      {0.00f, 0, 1}, {0.02f, 0, 1}, {0.30f, 0, 1}, {0.32f, 0, 1}};
+  // Truth: hand, hand, forearm, forearm. The vote: hand, hand, hand, forearm.
+  const BlobLabelAgreement r =
+      CompareBlobLabels({kLHand, kLHand, kLHand, kLForearm},
+                        {kLHand, kLHand, kLForearm, kLForearm}, {}, &points);
+  EXPECT_EQ(r.labelled_by_segment[kLHand - 1], 3);
+  EXPECT_EQ(r.correct_by_segment[kLHand - 1], 2);
+  // Labelled hand centroid x = 0.32 / 3, true hand centroid x = 0.01.
+  EXPECT_NEAR(r.offset_by_segment_m[kLHand - 1], 0.32 / 3 - 0.01, 1e-6);
+  // The forearm keeps one of its points: its centroid moves 1 cm.
+  EXPECT_NEAR(r.offset_by_segment_m[kLForearm - 1], 0.01, 1e-6);
+  // A segment nobody has or nobody is labelled with: no offset.
+  EXPECT_TRUE(std::isnan(r.offset_by_segment_m[kHead - 1]));
+  const BlobLabelAgreement none = CompareBlobLabels(
+      {0, 0, kLForearm, kLForearm}, {kLHand, kLHand, kLForearm, kLForearm}, {}, &points);
+  EXPECT_TRUE(std::isnan(none.offset_by_segment_m[kLHand - 1]));
+  EXPECT_NEAR(none.offset_by_segment_m[kLForearm - 1], 0.0, 1e-9);
+  const std::vector<Eigen::Vector3f> three(points.begin(), points.end() - 1);
+  EXPECT_THROW(CompareBlobLabels({kLHand, kLHand, kLHand, kLForearm},
+                                 {kLHand, kLHand, kLForearm, kLForearm}, {}, &three),
+               std::invalid_argument);
 }
 
 // Contact points are the ends of the naive edges the truth calls invalid: a

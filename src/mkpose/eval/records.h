@@ -23,6 +23,16 @@ struct LabelTruth {
   bool scored() const { return known >= 0; }
 };
 
+// The same per truth segment (index segment - 1), for segments.csv: the
+// segment's points, the points labelled with it (of those with a truth
+// label), those both, and how far the labelled points' centroid lies from the
+// segment's (NaN: either set empty, or not scored). All zero: not scored.
+struct SegmentTruth {
+  std::array<int64_t, kNumSegments> known{}, labelled{}, correct{};
+  std::array<double, kNumSegments> offset_m;
+  SegmentTruth() { offset_m.fill(std::numeric_limits<double>::quiet_NaN()); }
+};
+
 // The vote's single-camera votes against the truth (mvs/refine.h
 // AttributeVoteErrors): the votes for points with a truth label, those for a
 // segment neither the point's nor adjacent, and of those the ones taken from
@@ -102,13 +112,14 @@ struct SubjectRecord {
   ContactCounts invalid_naive_by_contact{}, invalid_refined_by_contact{};
   // MVS labelling statistics; -1 where not computed.
   int64_t label_points = -1, unambiguous = -1, tie = -1, fallback_3d = -1, unlabelled = -1;
-  // The vote's labels against the truth labels, and per truth segment (index
-  // segment - 1, all zero without truth).
+  // The vote's labels against the truth labels, and per truth segment (all
+  // zero without truth).
   LabelTruth vote_truth;
-  std::array<int64_t, kNumSegments> segment_known{}, segment_correct{};
+  SegmentTruth vote_segments;
   // The previous blob's labels, before the vote, against that blob's truth
   // (not scored without truth or previous posture).
   LabelTruth previous_truth;
+  SegmentTruth previous_segments;
   // Where the vote's wrong votes came from (not scored without truth).
   VoteTruth vote_sources;
   LandmarkRecord landmarks;

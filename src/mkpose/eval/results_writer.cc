@@ -141,6 +141,11 @@ ResultsWriter::ResultsWriter(const fs::path& dir, const ResultsHeader& header, b
            "previous_truth_known,previous_truth_correct,previous_contact_points,"
            "previous_contact_correct,previous_contact_incompatible,votes_known,"
            "votes_incompatible,votes_inherited,votes_spilled\n";
+    segments_ = OpenOut(partial_ / "segments.csv");
+    segments_
+        << "frame_set,subject,segment,truth_points,labelled_points,correct,offset_m,"
+           "previous_truth_points,previous_labelled_points,previous_correct,"
+           "previous_offset_m\n";
   }
 }
 
@@ -149,6 +154,7 @@ ResultsWriter::~ResultsWriter() {
     frames_.close();
     graph_.close();
     labels_.close();
+    segments_.close();
     landmarks_.close();
     std::error_code ec;
     fs::remove_all(partial_, ec);
@@ -304,11 +310,13 @@ void ResultsWriter::Add(const FrameRecord& r) {
       vote_truth_.Add(s.vote_truth);
       previous_truth_.Add(s.previous_truth);
       vote_sources_.Add(vs);
-      if (s.vote_truth.scored())
+      if (s.vote_truth.scored()) {
         for (int k = 0; k < kNumSegments; ++k) {
-          segment_known_[k] += s.segment_known[k];
-          segment_correct_[k] += s.segment_correct[k];
+          segment_known_[k] += s.vote_segments.known[k];
+          segment_correct_[k] += s.vote_segments.correct[k];
         }
+        WriteSegmentRows(r.frame_set, s);
+      }
       label_points_ += s.label_points;
       unambiguous_ += s.unambiguous;
       tie_ += s.tie;
@@ -707,10 +715,33 @@ std::string ResultsWriter::ReportMd(double wall_seconds) const {
   return s.str();
 }
 
+void ResultsWriter::WriteSegmentRows(int64_t frame_set, const SubjectRecord& s) {
+  if (!segments_.is_open()) return;
+  const bool previous = s.previous_truth.scored();
+  const SegmentTruth& v = s.vote_segments;
+  const SegmentTruth& p = s.previous_segments;
+  for (int k = 0; k < kNumSegments; ++k) {
+    const bool any = v.known[k] > 0 || v.labelled[k] > 0 ||
+                     (previous && (p.known[k] > 0 || p.labelled[k] > 0));
+    if (!any) continue;
+    segments_ << frame_set << ',' << s.subject << ',' << SegmentName(k + 1) << ','
+              << v.known[k] << ',' << v.labelled[k] << ',' << v.correct[k] << ','
+              << F6(v.offset_m[k]);
+    if (previous)
+      segments_ << ',' << p.known[k] << ',' << p.labelled[k] << ',' << p.correct[k] << ','
+                << F6(p.offset_m[k]);
+    else
+      segments_ << ",,,,";
+    segments_ << '\n';
+  }
+}
+
 std::string ResultsWriter::Finish(double wall_seconds) {
   frames_.close();
   if (graph_.is_open()) graph_.close();
   if (labels_.is_open()) labels_.close();
+  if (segments_.is_open()) segments_.close();
+  if (!segments_) throw InputError(partial_ / "segments.csv", "could not be written");
   landmarks_.close();
   if (!landmarks_) throw InputError(partial_ / "landmarks.csv", "could not be written");
   WriteText(partial_ / "joints.csv", JointsCsv());

@@ -59,6 +59,8 @@ class ResultsWriter {
     int64_t frame_sets_with_posture = 0;
   };
   SubjectStats& Subject(const std::string& name);
+  // segments.csv's rows of one scored subject record.
+  void WriteSegmentRows(int64_t frame_set, const SubjectRecord& s);
   std::string ConfigYaml() const;
   std::string JointsCsv() const;
   std::string LatencyCsv() const;
@@ -68,7 +70,7 @@ class ResultsWriter {
 
   std::filesystem::path dir_, partial_;
   ResultsHeader header_;
-  std::ofstream frames_, graph_, labels_, landmarks_;
+  std::ofstream frames_, graph_, labels_, segments_, landmarks_;
   bool finished_ = false;
   std::vector<std::string> subject_order_;
   std::map<std::string, SubjectStats> subjects_;

@@ -454,9 +454,9 @@ RunSummary RunSequence(const fs::path& sequence, const fs::path& out,
       sr.fallback_3d = so.fallback_3d;
       sr.unlabelled = so.unlabelled;
       sr.vote_truth = so.vote_truth;
-      sr.segment_known = so.segment_known;
-      sr.segment_correct = so.segment_correct;
+      sr.vote_segments = so.vote_segments;
       sr.previous_truth = so.previous_truth;
+      sr.previous_segments = so.previous_segments;
       sr.vote_sources = so.vote_sources;
       sr.landmarks = ScoreLandmarks(so, truth ? &ts : nullptr, subject_of[s]);
       rec.subjects.push_back(std::move(sr));

@@ -311,17 +311,28 @@ std::vector<uint8_t> ContactVertices(const Graph& naive,
   return contact;
 }
 
+BlobLabelAgreement::BlobLabelAgreement() {
+  offset_by_segment_m.fill(std::numeric_limits<double>::quiet_NaN());
+}
+
 BlobLabelAgreement CompareBlobLabels(const std::vector<int>& labels,
                                      const std::vector<int>& truth_labels,
-                                     const std::vector<uint8_t>& contact) {
+                                     const std::vector<uint8_t>& contact,
+                                     const std::vector<Eigen::Vector3f>* points) {
   const size_t n = labels.size();
-  if (truth_labels.size() != n || (!contact.empty() && contact.size() != n))
-    throw std::invalid_argument("CompareBlobLabels: " + std::to_string(n) +
-                                " labels but " + std::to_string(truth_labels.size()) +
-                                " truth labels and " + std::to_string(contact.size()) +
-                                " contact flags");
+  if (truth_labels.size() != n || (!contact.empty() && contact.size() != n) ||
+      (points != nullptr && points->size() != n))
+    throw std::invalid_argument(
+        "CompareBlobLabels: " + std::to_string(n) + " labels but " +
+        std::to_string(truth_labels.size()) + " truth labels, " +
+        std::to_string(contact.size()) + " contact flags and " +
+        std::to_string(points != nullptr ? points->size() : n) + " points");
   const int blob_subject = BlobSubject(truth_labels);
   BlobLabelAgreement a;
+  // Sums of the segments' own points and of the points labelled with them.
+  std::array<Eigen::Vector3d, kNumSegments> own_sum, labelled_sum;
+  own_sum.fill(Eigen::Vector3d::Zero());
+  labelled_sum.fill(Eigen::Vector3d::Zero());
   for (size_t i = 0; i < n; ++i) {
     const int t = truth_labels[i];
     if (t <= 0) continue;
@@ -330,10 +341,17 @@ BlobLabelAgreement CompareBlobLabels(const std::vector<int>& labels,
     const bool own =
         SubjectOfLabel(t) == blob_subject && segment >= 1 && segment <= kNumSegments;
     const bool at_contact = !contact.empty() && contact[i];
-    if (own)
+    if (own) {
       ++a.known_by_segment[segment - 1];
-    else
+      if (points != nullptr) own_sum[segment - 1] += (*points)[i].cast<double>();
+    } else {
       ++a.other;
+    }
+    const int labelled = labels[i] != 0 ? SegmentOfLabel(labels[i]) : 0;
+    if (labelled >= 1 && labelled <= kNumSegments) {
+      ++a.labelled_by_segment[labelled - 1];
+      if (points != nullptr) labelled_sum[labelled - 1] += (*points)[i].cast<double>();
+    }
     if (at_contact) ++a.contact_points;
     if (labels[i] == 0) {
       ++a.total.unlabelled;
@@ -347,6 +365,13 @@ BlobLabelAgreement CompareBlobLabels(const std::vector<int>& labels,
         ++a.contact_incompatible;
     }
   }
+  if (points != nullptr)
+    for (int k = 0; k < kNumSegments; ++k)
+      if (a.known_by_segment[k] > 0 && a.labelled_by_segment[k] > 0)
+        a.offset_by_segment_m[k] =
+            (labelled_sum[k] / static_cast<double>(a.labelled_by_segment[k]) -
+             own_sum[k] / static_cast<double>(a.known_by_segment[k]))
+                .norm();
   return a;
 }
 

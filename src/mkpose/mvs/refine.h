@@ -155,17 +155,27 @@ LabelAgreement CompareLabels(const std::vector<int>& labels,
 // issue 6 is decided. `contact_incompatible`: the contact points whose MVS
 // label is neither their truth segment nor an adjacent one (or that belong to
 // another subject than the blob's): the labels that let rule a pass an
-// invalid edge or cut a valid one.
+// invalid edge or cut a valid one. `labelled_by_segment`: the points with a
+// truth label whose MVS label names the segment (whatever their truth), so
+// correct / labelled is the segment's precision and correct / known its
+// recall. With `points` (one per label), `offset_by_segment_m`: how far the
+// centroid of those labelled points lies from the centroid of the segment's
+// own points (NaN when either set is empty, or without `points`), where a
+// label that went over to a neighbouring part shows first.
 struct BlobLabelAgreement {
   LabelAgreement total;
   int64_t other = 0;  // known points of another subject
   std::array<int64_t, kNumSegments> known_by_segment{};
+  std::array<int64_t, kNumSegments> labelled_by_segment{};
   std::array<int64_t, kNumSegments> correct_by_segment{};
+  std::array<double, kNumSegments> offset_by_segment_m;
   int64_t contact_points = 0, contact_correct = 0, contact_incompatible = 0;
+  BlobLabelAgreement();
 };
-BlobLabelAgreement CompareBlobLabels(const std::vector<int>& labels,
-                                     const std::vector<int>& truth_labels,
-                                     const std::vector<uint8_t>& contact = {});
+BlobLabelAgreement CompareBlobLabels(
+    const std::vector<int>& labels, const std::vector<int>& truth_labels,
+    const std::vector<uint8_t>& contact = {},
+    const std::vector<Eigen::Vector3f>* points = nullptr);
 
 // Where the vote's wrong votes came from, against the truth labels of the
 // current blob (`truth`) and of the previous one (`previous_truth`). A vote is

@@ -98,6 +98,15 @@ LabelTruth ToLabelTruth(const BlobLabelAgreement& a) {
   return t;
 }
 
+SegmentTruth ToSegmentTruth(const BlobLabelAgreement& a) {
+  SegmentTruth t;
+  t.known = a.known_by_segment;
+  t.labelled = a.labelled_by_segment;
+  t.correct = a.correct_by_segment;
+  t.offset_m = a.offset_by_segment_m;
+  return t;
+}
+
 enum UntilStage { kUntilDecode, kUntilBackground, kUntilForeground, kUntilVoxel,
                   kUntilCluster, kUntilBlobs, kUntilPosture, kUntilAll };
 
@@ -551,9 +560,12 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
               SubstituteTruthLabels(std::move(prev_labels), prev.truth, prev.contact,
                                     source == "truth_at_contacts");
         out->stage_ms[kStageLabel] += clock.ElapsedMs();
-        if (prev.truth.size() == prev.points.size() && !prev.truth.empty())
-          so.previous_truth =
-              ToLabelTruth(CompareBlobLabels(prev_labels, prev.truth, prev.contact));
+        if (prev.truth.size() == prev.points.size() && !prev.truth.empty()) {
+          const BlobLabelAgreement a =
+              CompareBlobLabels(prev_labels, prev.truth, prev.contact, &prev.points);
+          so.previous_truth = ToLabelTruth(a);
+          so.previous_segments = ToSegmentTruth(a);
+        }
         clock.Restart();
         voter.SetPrevious(cameras, prev.frame, set->index, prev.points, prev_labels, prev.views,
                           posture, &prev.projections);
@@ -578,10 +590,10 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
         so.fallback_3d = vote.stats.fallback_3d;
         so.unlabelled = vote.stats.unlabelled;
         if (!truth.empty()) {
-          const BlobLabelAgreement a = CompareBlobLabels(mvs_labels, truth, contact);
+          const BlobLabelAgreement a =
+              CompareBlobLabels(mvs_labels, truth, contact, &points);
           so.vote_truth = ToLabelTruth(a);
-          so.segment_known = a.known_by_segment;
-          so.segment_correct = a.correct_by_segment;
+          so.vote_segments = ToSegmentTruth(a);
         }
         if (!truth.empty() && so.previous_truth.scored()) {
           const VoteErrorSources e =

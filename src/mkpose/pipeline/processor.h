@@ -75,15 +75,16 @@ struct SubjectOutput {
   ContactCounts invalid_naive_by_contact{}, invalid_refined_by_contact{};
   int64_t label_points = -1, unambiguous = -1, tie = -1, fallback_3d = -1, unlabelled = -1;
   // The vote's labels against the truth labels (not scored without truth),
-  // and per truth segment (index segment - 1).
+  // and per truth segment.
   LabelTruth vote_truth;
-  std::array<int64_t, kNumSegments> segment_known{}, segment_correct{};
+  SegmentTruth vote_segments;
   // The previous blob's labels the vote started from (sec. 2.1's labelling by
   // the previous posture, or mvs.label.previous_source) against that blob's
   // truth; not scored without truth or previous posture. With vote_truth they
   // split the label errors between the labelling of the previous blob and the
   // vote.
   LabelTruth previous_truth;
+  SegmentTruth previous_segments;
   // Where the vote's wrong votes came from: the previous blob's labels
   // (inherited) or a match across parts (spilled); scored as previous_truth.
   VoteTruth vote_sources;
