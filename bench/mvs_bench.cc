@@ -273,7 +273,8 @@ void BM_Refine(benchmark::State& state) {
 BENCHMARK(BM_Refine)->Arg(1)->Arg(2)->Arg(0)->Unit(benchmark::kMillisecond);
 
 // The budget: one frame set = one new flow image per camera (4 views),
-// labelling the previous blob, voting over 2-frame chains, refining the graph.
+// labelling the previous blob, voting over 2-frame chains (and keeping the
+// hands apart, mvs.hands), refining the graph.
 void BM_FrameSet(benchmark::State& state) {
   const Scene& scene = GetScene();
   const FlowOptions flow = FlowFor(state.range(0), state.range(1));
@@ -287,6 +288,7 @@ void BM_FrameSet(benchmark::State& state) {
   MultiViewVoter voter(VoteOptions{});
   VoteResult r;
   RefineStats s;
+  HandHistory hands;  // mvs.hands, counted with the vote
   double flow_ms = 0, label_ms = 0, vote_ms = 0, refine_ms = 0;
   for (auto _ : state) {
     Stopwatch w;
@@ -299,6 +301,8 @@ void BM_FrameSet(benchmark::State& state) {
     w.Restart();
     voter.SetPrevious(cameras, id - 2, id, scene.previous, labels, {}, scene.posture);
     r = voter.Vote(scene.current, {});
+    SeparateHands(scene.current, hands, id, HandOptions{}, &r.labels);
+    RecordHands(scene.current, r.labels, id, HandOptions{}, &hands);
     vote_ms += w.ElapsedMs();
     w.Restart();
     benchmark::DoNotOptimize(RefineGraph(scene.naive, r.labels, {}, &s));

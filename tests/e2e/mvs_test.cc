@@ -12,6 +12,9 @@
 #include "mkpose/eval/compare.h"
 #include "mkpose/eval/json.h"
 #include "mkpose/geometry/body.h"
+#include "mkpose/io/recording.h"
+#include "mkpose/io/sequence.h"
+#include "mkpose/pipeline/processor.h"
 #include "sequences.h"
 
 namespace mkpose::testing {
@@ -285,18 +288,21 @@ void ExpectIssueFigures(const std::string& scenario) {
 TEST(Mvs, IssueFiguresOnHandOnHip) { ExpectIssueFigures("hand_on_hip"); }
 
 // NOT MET on arms_cross, so disabled (run it with
-// --gtest_also_run_disabled_tests): seeds 1-24 keep 15-55% (mean 35.5%, 22
-// above 20%; this seed 36.5%), valid >= 95.0%; "between" kept 22-58% (mean
-// 44.8%). Nearly all the edges left join two points outside the band, one of
-// them on a region the vote labelled wholesale as the part it touches (the
-// left hand as the right upper arm): the fitted posture is the gap, not the
+// --gtest_also_run_disabled_tests): seeds 1-48 keep 6-58% (mean 27.0%, 29
+// above 20%; this seed 33.8%), valid >= 95.4%; without mvs.hands 36.6% (45
+// above 20%), "between" kept 22-58% (mean 44.8%, seeds 1-24, without
+// mvs.hands). Where the hands are kept through the crossing the carried votes
+// lock the contact's labels in (README). Nearly all the edges left join two points
+// outside the band, one of them on a region the vote labelled wholesale as the part it
+// touches (the left hand as the right upper arm): the fitted posture is the gap, not the
 // refinement. With the previous blob's truth labels
 // (mvs.label.previous_source=truth) the same vote and refinement keep 2-5%,
 // on the truth skeleton's capsules (truth_skeleton) 4-10% on both scenarios
 // (seeds 1-12). The hands' labels swap where they pass each other
 // (views/votes.csv at frame set 52 of seed 1: each camera's votes for hand
 // points about half wrong, with DIS at any preset or Farneback: two ~15 px
-// hands moving ~10 px per frame set in opposite directions), AGEX puts both
+// hands moving ~10 px per frame set in opposite directions; mvs.hands now
+// gives them back to their own hand, CrossingHandsKeepTheirOwnLabels), AGEX puts both
 // hand extrema on one hand, or the tracker gives them to the hands by
 // nearness to the previous posture and swaps them, the carried votes spread
 // the swap, and the elbows, whose rings slide onto the chest once the
@@ -390,6 +396,57 @@ void ExpectSegmentsCsvFromTruth(const fs::path& run,
     EXPECT_LE(v[v.size() / 2], 0.02) << name;
     EXPECT_LE(v.back(), 0.08) << name;
   }
+}
+
+// Where one hand's labels went to the other, frame set by frame set: of each
+// hand's true points, the share the vote gave the other hand (the larger of
+// the two hands'), in-process with mvs.hands.separate as given.
+std::vector<double> HandSwapShares(const fs::path& seq, bool separate) {
+  const SequenceInfo info = ReadSequenceInfo(seq / "sequence.yml");
+  std::vector<KinectCalibration> cals;
+  for (int k = 0; k < info.kinects; ++k)
+    cals.push_back(ReadKinectCalibration(
+        seq / "calibration" / ("kinect" + std::to_string(k) + ".yml"), info));
+  PipelineOptions options;
+  options.registry().Set("mvs.hands.separate", separate ? "true" : "false");
+  FrameProcessor processor(info, cals, options);
+  FrameSetReaderOptions ro;
+  ro.read_truth_labels = true;
+  FrameSetReader reader(seq, info, ro);
+  FrameSet set;
+  std::vector<double> shares;
+  while (reader.Next(&set)) {
+    const FrameOutput out = processor.Process(set, true);
+    for (const SubjectOutput& s : out.subjects) {
+      if (s.mvs_labels.empty() || s.truth_labels.size() != s.mvs_labels.size()) continue;
+      int own[2] = {0, 0}, swapped[2] = {0, 0};
+      for (size_t i = 0; i < s.truth_labels.size(); ++i) {
+        const int t = SegmentOfLabel(s.truth_labels[i]),
+                  m = SegmentOfLabel(s.mvs_labels[i]);
+        for (int h = 0; h < 2; ++h)
+          if (t == (h == 0 ? kLHand : kRHand)) {
+            ++own[h];
+            swapped[h] += m == (h == 0 ? kRHand : kLHand);
+          }
+      }
+      if (own[0] > 0 && own[1] > 0)
+        shares.push_back(std::max(static_cast<double>(swapped[0]) / own[0],
+                                  static_cast<double>(swapped[1]) / own[1]));
+    }
+  }
+  return shares;
+}
+
+// mvs.hands: where the crossed arms' fingertips pass each other, every
+// camera's flow carries about half of each hand's labels onto the other; the
+// hands' constant-velocity centroids keep them apart. No frame set may give a
+// fifth of a hand's points to the other hand (seed 1: at most 8.5%; 66% in
+// one frame set with mvs.hands.separate=false).
+TEST(Mvs, CrossingHandsKeepTheirOwnLabels) {
+  const std::vector<double> shares =
+      HandSwapShares(SyntheticSequence("arms_cross", 3.0), true);
+  ASSERT_GT(shares.size(), 50u);
+  EXPECT_LE(*std::max_element(shares.begin(), shares.end()), 0.2);
 }
 
 // The voting and the refinement alone: fed the previous blob's truth labels
@@ -550,10 +607,13 @@ TEST(Mvs, CapsulesOnTheTruthSkeletonMeetTheFiguresOnArmsCross) {
 // (offsets, 2 draws) and 53% (jitter), and the invalid edges kept rise from
 // 18% to 37% (26-47% by draw) and 40% (README, issue 6's limits; measured
 // with contact_edges = between); on this seed with noise seed 1's offsets,
-// 70% -> 35% and, with the default leaf band, 7% -> 33% (jitter: 52% and
-// 27%). The test
-// checks that the options reach the labelling and that both kinds of error
-// cost that much: at least 10 points of each.
+// 70% -> 36% and, with the default leaf band, 6% -> 29% (33% without
+// mvs.hands). Jitter costs the contact labels too (70% -> 58%), but no longer
+// the edges: mvs.hands gives the jittered hands' labels back to their own
+// hand (9% kept; 27% with mvs.hands.separate=false). The test checks that the
+// options reach the labelling (at least 10 points of the contact labels
+// each), that a fixed offset costs at least 10 points of the edges, and that
+// with jitter the issue's figure still holds.
 TEST(Mvs, ADisplacedTruthSkeletonLosesTheContacts) {
   const fs::path seq = SyntheticSequence("arms_cross", 3.0);
   const std::string source = "mvs.label.previous_source=truth_skeleton";
@@ -571,7 +631,10 @@ TEST(Mvs, ADisplacedTruthSkeletonLosesTheContacts) {
     EXPECT_LT(moved["labels"]["truth_previous_contact_correct_pct"].AsNumber(),
               exact_right - 10)
         << noise;
-    EXPECT_GT(moved["graph"]["invalid_kept_pct"].AsNumber(), exact_kept + 10) << noise;
+    if (std::string(noise).find("offset") != std::string::npos)
+      EXPECT_GT(moved["graph"]["invalid_kept_pct"].AsNumber(), exact_kept + 10) << noise;
+    else
+      EXPECT_LE(moved["graph"]["invalid_kept_pct"].AsNumber(), 20.0) << noise;
     // The errors are at the contacts: the valid edges stay.
     EXPECT_GE(moved["graph"]["valid_kept_pct"].AsNumber(), 95.0) << noise;
   }

@@ -1,2 +1,2 @@
-mkpose_module(mvs SOURCES label.cc flow.cc vote.cc refine.cc mvs.cc DEPS mkpose_geodesic
+mkpose_module(mvs SOURCES label.cc flow.cc vote.cc hands.cc refine.cc mvs.cc DEPS mkpose_geodesic
                   opencv_core opencv_imgproc opencv_video Threads::Threads)

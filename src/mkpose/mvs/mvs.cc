@@ -11,10 +11,12 @@ void MvsOptions::Register(OptionRegistry* r, const std::string& prefix) {
   flow.Register(r, prefix + ".flow");
   label.Register(r, prefix + ".label");
   refine.Register(r, prefix + ".refine");
+  hands.Register(r, prefix + ".hands");
 }
 
 bool MvsOptions::Check(std::string* why) const {
-  return label.Check(why) && flow.Check(why) && vote.Check(why) && refine.Check(why);
+  return label.Check(why) && flow.Check(why) && vote.Check(why) && refine.Check(why) &&
+         hands.Check(why);
 }
 
 }  // namespace mkpose

@@ -1,6 +1,6 @@
 // The multi-view voting scheme's options in one place (sec. 2.1, 2.2), as the
 // pipeline registers them: mvs.enabled, mvs.search_radius_px, ..., mvs.flow.*,
-// mvs.label.*, mvs.refine.*.
+// mvs.label.*, mvs.refine.*, mvs.hands.*.
 //
 // How the pipeline calls the stages (it owns the state between frame sets):
 //   state: one FlowChain per Kinect (its RGB camera), kept for the whole run;
@@ -15,6 +15,8 @@
 //                          prev_views, prev_posture)
 //        result = voter.Vote(points, views)     all human blobs' points together
 //                                               (split the labels back per blob)
+//        SeparateHands(blob_points, hand_history, frame, options.hands, &labels),
+//        then RecordHands(...) for the next frame set (one history per subject)
 //     3. per blob: refined = RefineGraph(naive, blob_labels, options.refine, &stats)
 //        (or BuildRefinedGraph), handed to the extrema instead of the naive graph
 //     4. with truth labels: CountEdgeValidity(naive, truth), (refined, truth),
@@ -31,6 +33,7 @@
 #include <string>
 
 #include "mkpose/mvs/flow.h"
+#include "mkpose/mvs/hands.h"
 #include "mkpose/mvs/label.h"
 #include "mkpose/mvs/refine.h"
 #include "mkpose/mvs/vote.h"
@@ -46,7 +49,9 @@ struct MvsOptions {
   FlowOptions flow;
   VoteOptions vote;  // registered directly under the prefix: mvs.search_radius_px ...
   RefineOptions refine;
-  // prefix "mvs": mvs.enabled, mvs.<vote fields>, mvs.flow.*, mvs.label.*, mvs.refine.*
+  HandOptions hands;  // after the vote, before the refinement (mvs/hands.h)
+  // prefix "mvs": mvs.enabled, mvs.<vote fields>, mvs.flow.*, mvs.label.*,
+  // mvs.refine.*, mvs.hands.*
   void Register(OptionRegistry* registry, const std::string& prefix);
   bool Check(std::string* why) const;
 };

@@ -175,6 +175,8 @@ struct FrameProcessor::Impl {
     // labels): the labels given to these points are scored against them.
     std::vector<int> truth;
     std::vector<uint8_t> contact;
+    // Where the track's hands were in the last votes (mvs.hands).
+    HandHistory hands;
     // The truth joints of the track's subject then (SetTruthSkeleton).
     std::optional<std::array<Eigen::Vector3d, kNumJoints>> truth_skeleton;
   };
@@ -570,6 +572,8 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
         voter.SetPrevious(cameras, prev.frame, set->index, prev.points, prev_labels, prev.views,
                           posture, &prev.projections);
         VoteResult vote = voter.Vote(points, views);
+        SeparateHands(points, prev.hands, set->index, o.mvs.hands, &vote.labels);
+        RecordHands(points, vote.labels, set->index, o.mvs.hands, &prev.hands);
         projections = std::move(vote.projections);
         out->stage_ms[kStageVote] += clock.ElapsedMs();
         clock.Restart();
