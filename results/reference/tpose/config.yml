@@ -160,5 +160,8 @@ options:
   mvs.refine.rule_c_other: different
   mvs.refine.contact_fraction: 0.1
   mvs.refine.contact_edges: leaf
+  mvs.hands.separate: true
+  mvs.hands.min_points: 10
+  mvs.hands.max_gap_frames: 3
   eval.view_frame_set: -1
   eval.max_frame_sets: 0
