@@ -287,18 +287,18 @@ void ExpectIssueFigures(const std::string& scenario) {
 // "between" it was 11-42% (mean 20.7%, 9 seeds above 20%).
 TEST(Mvs, IssueFiguresOnHandOnHip) { ExpectIssueFigures("hand_on_hip"); }
 
-// NOT MET on arms_cross, so disabled (run it with
-// --gtest_also_run_disabled_tests): seeds 1-48 keep 6-58% (mean 27.0%, 29
-// above 20%; this seed 33.8%), valid >= 95.4%; without mvs.hands 36.6% (45
-// above 20%), "between" kept 22-58% (mean 44.8%, seeds 1-24, without
-// mvs.hands). Where the hands are kept through the crossing the carried votes
-// lock the contact's labels in (README). Nearly all the edges left join two points
-// outside the band, one of them on a region the vote labelled wholesale as the part it
-// touches (the left hand as the right upper arm): the fitted posture is the gap, not the
-// refinement. With the previous blob's truth labels
-// (mvs.label.previous_source=truth) the same vote and refinement keep 2-5%,
-// on the truth skeleton's capsules (truth_skeleton) 4-10% on both scenarios
-// (seeds 1-12). The hands' labels swap where they pass each other
+// NOT MET on arms_cross on 18 of 48 seeds, so disabled (run it with
+// --gtest_also_run_disabled_tests; this seed passes): seeds 1-48 keep
+// 8.6-49.5% (mean 20.8%; this seed 14.6%), valid >= 95.7%; without
+// mvs.hands and mvs.label.hand_keep_margin_m 36.6% (45 above 20%), with
+// mvs.hands alone 27.0%; "between" kept 22-58% (mean 44.8%, seeds 1-24,
+// before both). The figures below were measured before both rules. Nearly
+// all the edges left join two points outside the band, one of them on a
+// region the vote labelled wholesale as the part it touches (the left hand as
+// the right upper arm): the fitted posture is the gap, not the refinement. With the
+// previous blob's truth labels (mvs.label.previous_source=truth) the same vote and
+// refinement keep 2-5%, on the truth skeleton's capsules (truth_skeleton) 4-10% on both
+// scenarios (seeds 1-12). The hands' labels swap where they pass each other
 // (views/votes.csv at frame set 52 of seed 1: each camera's votes for hand
 // points about half wrong, with DIS at any preset or Farneback: two ~15 px
 // hands moving ~10 px per frame set in opposite directions; mvs.hands now
@@ -440,7 +440,7 @@ std::vector<double> HandSwapShares(const fs::path& seq, bool separate) {
 // mvs.hands: where the crossed arms' fingertips pass each other, every
 // camera's flow carries about half of each hand's labels onto the other; the
 // hands' constant-velocity centroids keep them apart. No frame set may give a
-// fifth of a hand's points to the other hand (seed 1: at most 8.5%; 66% in
+// fifth of a hand's points to the other hand (seed 1: at most 8.5%; 69% in
 // one frame set with mvs.hands.separate=false).
 TEST(Mvs, CrossingHandsKeepTheirOwnLabels) {
   const std::vector<double> shares =
@@ -607,8 +607,8 @@ TEST(Mvs, CapsulesOnTheTruthSkeletonMeetTheFiguresOnArmsCross) {
 // (offsets, 2 draws) and 53% (jitter), and the invalid edges kept rise from
 // 18% to 37% (26-47% by draw) and 40% (README, issue 6's limits; measured
 // with contact_edges = between); on this seed with noise seed 1's offsets,
-// 70% -> 36% and, with the default leaf band, 6% -> 29% (33% without
-// mvs.hands). Jitter costs the contact labels too (70% -> 58%), but no longer
+// 74% -> 36% and, with the default leaf band, 4% -> 29% (33% without
+// mvs.hands). Jitter costs the contact labels too (74% -> 58%), but no longer
 // the edges: mvs.hands gives the jittered hands' labels back to their own
 // hand (9% kept; 27% with mvs.hands.separate=false). The test checks that the
 // options reach the labelling (at least 10 points of the contact labels

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
+#include <string>
 
 #include "mkpose/geometry/body.h"
 #include "mkpose/util/error.h"
@@ -162,6 +164,52 @@ TEST(LabelPreviousPoints, PreviousVotesKeptOnlyAgainstANonAdjacentCapsule) {
   EXPECT_EQ(LabelPreviousPoints(points, TwoSegments(), options, &stats, votes),
             std::vector<int>(4, kLForearm));
   EXPECT_EQ(stats.kept, 0);
+}
+
+// hand_keep_margin_m: a left hand resting on the right upper arm. The hand's
+// capsule (radius 0.04 m, along x at z = 1.2) lies on the upper arm's (radius
+// 0.05 m, along x at z = 1.11: their surfaces touch at z = 1.16).
+std::vector<SubjectCapsules> HandOnUpperArm() {
+  SubjectCapsules s;
+  s.capsules.push_back(Capsule({0.0, 0, 1.2}, {0.1, 0, 1.2}, 0.04, kLHand));
+  s.capsules.push_back(Capsule({-0.2, 0, 1.11}, {0.3, 0, 1.11}, 0.05, kRUpperArm));
+  s.capsules.push_back(Capsule({0, 0, 0.9}, {0, 0, 1.5}, 0.12, kPelvis));
+  return {s};
+}
+
+TEST(LabelPreviousPoints, AHandTakesBackACarriedArmLabelFarFromItsLimb) {
+  // Points inside the hand's capsule only, each carried with another label:
+  //   0: RUpperArm, 6 cm above the upper arm's surface (the hand's top):
+  //      a spill, the hand takes it back;
+  //   1: RUpperArm, 1 cm above that surface (at the contact): kept;
+  //   2: RForearm, a segment the posture has no capsule for: kept;
+  //   3: Pelvis, not an arm label: kept whatever the distance.
+  const std::vector<Eigen::Vector3f> points = {
+      {0.05f, 0, 1.22f}, {0.05f, 0, 1.17f}, {0.05f, 0, 1.22f}, {0.05f, 0, 1.22f}};
+  const std::vector<int> votes = {kRUpperArm, kRUpperArm, kRForearm, kPelvis};
+  LabelOptions options = Literal();
+  ASSERT_EQ(options.hand_keep_margin_m, 0.02);  // the default
+  LabelStats stats;
+  EXPECT_EQ(LabelPreviousPoints(points, HandOnUpperArm(), options, &stats, votes),
+            (std::vector<int>{kLHand, kRUpperArm, kRForearm, kPelvis}));
+  EXPECT_EQ(stats.released, 1);
+  EXPECT_EQ(stats.kept, 3);
+  // A wider margin keeps the first too; a negative one is fill_and_keep as it was.
+  options.hand_keep_margin_m = 0.07;
+  EXPECT_EQ(LabelPreviousPoints(points, HandOnUpperArm(), options, &stats, votes), votes);
+  options.hand_keep_margin_m = -1;
+  EXPECT_EQ(LabelPreviousPoints(points, HandOnUpperArm(), options, &stats, votes), votes);
+  EXPECT_EQ(stats.released, 0);
+  // Only a hand's capsule takes labels back: the same carried label on a point
+  // of the pelvis's capsule alone, far from the upper arm, is kept.
+  const std::vector<Eigen::Vector3f> pelvis = {{0.0f, 0.1f, 0.95f}};
+  options.hand_keep_margin_m = 0.02;
+  EXPECT_EQ(LabelPreviousPoints(pelvis, HandOnUpperArm(), options, &stats, {kRUpperArm}),
+            std::vector<int>{kRUpperArm});
+  std::string why;
+  options.hand_keep_margin_m = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(options.Check(&why));
+  EXPECT_NE(why.find("hand_keep_margin_m"), std::string::npos) << why;
 }
 
 TEST(LabelPreviousPoints, PreviousVotesMustMatchThePoints) {

@@ -72,6 +72,10 @@ void LabelOptions::Register(OptionRegistry* r, const std::string& prefix) {
          "(truth/joints.csv)",
          {"posture", "truth", "truth_at_contacts", "truth_outside_contacts",
           "truth_skeleton"});
+  r->Add(prefix + ".hand_keep_margin_m", &hand_keep_margin_m,
+         "fill_and_keep: a carried upper-arm, forearm or hand label inside a hand's "
+         "capsule is kept only within this distance of its own segment's capsule (m; "
+         "negative: always kept)");
   r->Add(prefix + ".skeleton_offset_m", &skeleton_offset_m,
          "previous_source = truth_skeleton only: each truth joint displaced by one fixed "
          "random offset for the whole run, sigma per axis (m; 0: none)");
@@ -107,6 +111,8 @@ bool LabelOptions::Check(std::string* why) const {
                       "truth_skeleton");
   MKPOSE_CHECK_OPTION(carried_votes == "all" || carried_votes == "confident", carried_votes,
                       "all or confident");
+  MKPOSE_CHECK_OPTION(std::isfinite(hand_keep_margin_m), hand_keep_margin_m,
+                      "a finite distance (negative: always keep)");
   MKPOSE_CHECK_OPTION_GE(skeleton_offset_m, 0.0);
   MKPOSE_CHECK_OPTION_GE(skeleton_jitter_m, 0.0);
   // They displace the truth skeleton's joints; there is nothing else to displace.
@@ -122,6 +128,23 @@ bool LabelOptions::Check(std::string* why) const {
   }
   return true;
 }
+
+namespace {
+bool IsHand(int segment) { return segment == kLHand || segment == kRHand; }
+bool IsArm(int segment) {
+  return segment == kLUpperArm || segment == kLForearm || segment == kLHand ||
+         segment == kRUpperArm || segment == kRForearm || segment == kRHand;
+}
+// The distance from p to the surface of the capsule labelled `label`
+// (negative inside); -inf when the posture has none (the label is kept).
+double SurfaceDistance(const Eigen::Vector3d& p,
+                       const std::vector<SubjectCapsules>& posture, int label) {
+  for (const SubjectCapsules& subject : posture)
+    for (const Capsule& c : subject.capsules)
+      if (LabelOf(subject.subject, c.segment) == label) return c.SignedDistance(p);
+  return -std::numeric_limits<double>::infinity();
+}
+}  // namespace
 
 std::vector<int> LabelPreviousPoints(const std::vector<Eigen::Vector3f>& points,
                                      const std::vector<SubjectCapsules>& posture,
@@ -167,9 +190,17 @@ std::vector<int> LabelPreviousPoints(const std::vector<Eigen::Vector3f>& points,
         labels[i] = previous_votes[i];
         ++s.filled;
       } else if (keep && EdgeInvalid(best, previous_votes[i])) {
-        // A capsule across a contact: the label carried by the flow stays.
-        labels[i] = previous_votes[i];
-        ++s.kept;
+        // A capsule across a contact: the label carried by the flow stays,
+        // unless a hand's capsule has a carried arm label far from its own
+        // limb (LabelOptions::hand_keep_margin_m).
+        if (options.hand_keep_margin_m >= 0 && IsHand(SegmentOfLabel(best)) &&
+            IsArm(SegmentOfLabel(previous_votes[i])) &&
+            SurfaceDistance(p, posture, previous_votes[i]) > options.hand_keep_margin_m) {
+          ++s.released;
+        } else {
+          labels[i] = previous_votes[i];
+          ++s.kept;
+        }
       }
     }
   }

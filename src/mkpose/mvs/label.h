@@ -61,6 +61,24 @@ struct LabelOptions {
   // (hand_on_hip), 76-83% -> 62-71% (arms_cross), valid edges kept 97.9-98.6%
   // -> 98.5-99.5%; "fill" alone: 71% on hand_on_hip seed 1.
   std::string previous_votes = "fill_and_keep";
+  // fill_and_keep at a hand (mkpose's addition): a carried label of an arm
+  // segment (upper arm, forearm or hand) on a point that a hand's capsule
+  // labels is kept only when the point lies within this distance of the
+  // carried segment's own capsule (surface distance, m; negative: always
+  // kept, the rule above). At a true contact the point is on its own limb's
+  // surface, which the limb's capsule reaches within a couple of centimetres;
+  // a carried arm label farther away came over a contact by a wrong vote, and
+  // without this it stays there for good: on arms_cross seed 4 the left hand
+  // resting on the right upper arm kept the RUpperArm label for the whole
+  // hold while the fitted hand was 3 cm from the truth. Synthetic arms_cross
+  // (3 s, seeds 1-48): invalid edges kept 27.0% -> 20.8% (fewer on 29 seeds,
+  // more on 10), both hands within 20 cm at p90 on 21 seeds instead of 11;
+  // hand_on_hip unchanged. Not for the trunk's and legs' capsules (carried
+  // labels against any capsule: hand_on_hip 8.0% -> 12.8%, arms_cross 28.8%),
+  // nor for every carried label against a hand's capsule (hand_on_hip 10.6%,
+  // the resting hand's p90 5.8 -> 7.7 cm): the pelvis's and the thighs'
+  // capsules are too coarse for their surface to be within 2 cm.
+  double hand_keep_margin_m = 0.02;
   // Where the previous blob's labels come from. "posture" (sec. 2.1): the
   // previous posture's shape model, as above. "truth": the previous blob's
   // truth labels (synthetic sequences with truth/ label images only), a
@@ -119,6 +137,8 @@ struct LabelStats {
   // Labels taken from the previous MVS labels (LabelOptions::previous_votes):
   int filled = 0;  // inside no capsule
   int kept = 0;    // the capsule's label was incompatible with the MVS label
+  // Carried arm labels that a hand's capsule took back (hand_keep_margin_m).
+  int released = 0;
 };
 
 // The distance used wherever the paper says "closest segment": first the distance
