@@ -73,11 +73,12 @@ struct LabelOptions {
   // hold while the fitted hand was 3 cm from the truth. Synthetic arms_cross
   // (3 s, seeds 1-48): invalid edges kept 27.0% -> 20.8% (fewer on 29 seeds,
   // more on 10), both hands within 20 cm at p90 on 21 seeds instead of 11;
-  // hand_on_hip unchanged. Not for the trunk's and legs' capsules (carried
-  // labels against any capsule: hand_on_hip 8.0% -> 12.8%, arms_cross 28.8%),
-  // nor for every carried label against a hand's capsule (hand_on_hip 10.6%,
-  // the resting hand's p90 5.8 -> 7.7 cm): the pelvis's and the thighs'
-  // capsules are too coarse for their surface to be within 2 cm.
+  // hand_on_hip unchanged. Not against the trunk's and legs' capsules
+  // (carried arm labels against any capsule: hand_on_hip 8.0% -> 12.8%,
+  // arms_cross 28.8%), nor for every carried label against a hand's capsule
+  // (hand_on_hip 10.6%, the resting hand's p90 5.8 -> 7.7 cm): the pelvis's
+  // and the thighs' capsules are too coarse for their surface to be within
+  // 2 cm.
   double hand_keep_margin_m = 0.02;
   // Where the previous blob's labels come from. "posture" (sec. 2.1): the
   // previous posture's shape model, as above. "truth": the previous blob's
