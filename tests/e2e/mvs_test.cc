@@ -8,6 +8,7 @@
 #include <map>
 #include <set>
 #include <string>
+#include <utility>
 
 #include "mkpose/eval/compare.h"
 #include "mkpose/eval/json.h"
@@ -400,16 +401,10 @@ void ExpectSegmentsCsvFromTruth(const fs::path& run,
 
 // Where one hand's labels went to the other, frame set by frame set: of each
 // hand's true points, the share the vote gave the other hand (the larger of
-// the two hands'), in-process with mvs.hands.separate as given.
-std::vector<double> HandSwapShares(const fs::path& seq, bool separate) {
+// the two hands'), in-process with the default options.
+std::vector<double> HandSwapShares(const fs::path& seq) {
   const SequenceInfo info = ReadSequenceInfo(seq / "sequence.yml");
-  std::vector<KinectCalibration> cals;
-  for (int k = 0; k < info.kinects; ++k)
-    cals.push_back(ReadKinectCalibration(
-        seq / "calibration" / ("kinect" + std::to_string(k) + ".yml"), info));
-  PipelineOptions options;
-  options.registry().Set("mvs.hands.separate", separate ? "true" : "false");
-  FrameProcessor processor(info, cals, options);
+  FrameProcessor processor(info, ReadKinectCalibrations(seq, info), PipelineOptions());
   FrameSetReaderOptions ro;
   ro.read_truth_labels = true;
   FrameSetReader reader(seq, info, ro);
@@ -443,8 +438,7 @@ std::vector<double> HandSwapShares(const fs::path& seq, bool separate) {
 // fifth of a hand's points to the other hand (seed 1: at most 8.5%; 69% in
 // one frame set with mvs.hands.separate=false).
 TEST(Mvs, CrossingHandsKeepTheirOwnLabels) {
-  const std::vector<double> shares =
-      HandSwapShares(SyntheticSequence("arms_cross", 3.0), true);
+  const std::vector<double> shares = HandSwapShares(SyntheticSequence("arms_cross", 3.0));
   ASSERT_GT(shares.size(), 50u);
   EXPECT_LE(*std::max_element(shares.begin(), shares.end()), 0.2);
 }
@@ -623,7 +617,10 @@ TEST(Mvs, ADisplacedTruthSkeletonLosesTheContacts) {
       exact["labels"]["truth_previous_contact_correct_pct"].AsNumber();
   const double exact_kept = exact["graph"]["invalid_kept_pct"].AsNumber();
   EXPECT_LE(exact_kept, 20.0);
-  for (const char* noise : {"skeleton_offset_m=0.04", "skeleton_jitter_m=0.04"}) {
+  // A fixed offset costs the edges; a jitter, with mvs.hands, does not.
+  const std::pair<const char*, bool> noises[] = {{"skeleton_offset_m=0.04", true},
+                                                 {"skeleton_jitter_m=0.04", false}};
+  for (const auto& [noise, costs_edges] : noises) {
     const Json moved =
         ReadJsonFile(RunPipeline(seq, std::string("arms_cross_truth_skeleton_") + noise,
                                  {source, std::string("mvs.label.") + noise}) /
@@ -631,7 +628,7 @@ TEST(Mvs, ADisplacedTruthSkeletonLosesTheContacts) {
     EXPECT_LT(moved["labels"]["truth_previous_contact_correct_pct"].AsNumber(),
               exact_right - 10)
         << noise;
-    if (std::string(noise).find("offset") != std::string::npos)
+    if (costs_edges)
       EXPECT_GT(moved["graph"]["invalid_kept_pct"].AsNumber(), exact_kept + 10) << noise;
     else
       EXPECT_LE(moved["graph"]["invalid_kept_pct"].AsNumber(), 20.0) << noise;

@@ -298,9 +298,7 @@ TEST(Pipeline, ByteIdenticalTablesForAnyThreadCountAndRun) {
 TEST(Pipeline, PrepareAheadOrFinishGiveTheSameFrameSets) {
   const fs::path seq = SyntheticSequence("wave", 2.0);
   const SequenceInfo info = ReadSequenceInfo(seq / "sequence.yml");
-  std::vector<KinectCalibration> cals;
-  for (int k = 0; k < info.kinects; ++k)
-    cals.push_back(ReadKinectCalibration(seq / "calibration" / ("kinect" + std::to_string(k) + ".yml"), info));
+  const std::vector<KinectCalibration> cals = ReadKinectCalibrations(seq, info);
   PipelineOptions options;
   options.threads = 1;
   FrameProcessor plain(info, cals, options), ahead(info, cals, options);
@@ -345,9 +343,7 @@ struct SwapCount {
 
 SwapCount CountLeftRightSwaps(const fs::path& seq) {
   const SequenceInfo info = ReadSequenceInfo(seq / "sequence.yml");
-  std::vector<KinectCalibration> cals;
-  for (int k = 0; k < info.kinects; ++k)
-    cals.push_back(ReadKinectCalibration(seq / "calibration" / ("kinect" + std::to_string(k) + ".yml"), info));
+  const std::vector<KinectCalibration> cals = ReadKinectCalibrations(seq, info);
   const ViconCalibration vc = ReadViconCalibration(seq / "calibration" / "vicon.yml");
   SkeletonReader truth(seq / "truth" / "joints.csv", info.subjects, vc);
   PipelineOptions options;

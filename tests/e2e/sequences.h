@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "mkpose/eval/json.h"
+#include "mkpose/io/sequence.h"
 
 namespace mkpose::testing {
 
@@ -20,6 +21,10 @@ std::filesystem::path SyntheticSequence(const std::string& scenario, double seco
 // options `sets` ("key=value") and returns the folder.
 std::filesystem::path RunPipeline(const std::filesystem::path& sequence, const std::string& name,
                                   const std::vector<std::string>& sets = {}, int threads = 2);
+
+// The sequence's calibration/kinect<k>.yml, k = 0 .. info.kinects - 1.
+std::vector<KinectCalibration> ReadKinectCalibrations(
+    const std::filesystem::path& sequence, const SequenceInfo& info);
 
 std::string ReadFile(const std::filesystem::path& file);
 // A CSV file as rows of cells (header included).

@@ -94,6 +94,15 @@ fs::path RunPipeline(const fs::path& sequence, const std::string& name,
   return out;
 }
 
+std::vector<KinectCalibration> ReadKinectCalibrations(const fs::path& sequence,
+                                                      const SequenceInfo& info) {
+  std::vector<KinectCalibration> cals;
+  for (int k = 0; k < info.kinects; ++k)
+    cals.push_back(ReadKinectCalibration(
+        sequence / "calibration" / ("kinect" + std::to_string(k) + ".yml"), info));
+  return cals;
+}
+
 std::string ReadFile(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
   std::ostringstream s;

@@ -716,7 +716,6 @@ std::string ResultsWriter::ReportMd(double wall_seconds) const {
 }
 
 void ResultsWriter::WriteSegmentRows(int64_t frame_set, const SubjectRecord& s) {
-  if (!segments_.is_open()) return;
   const bool previous = s.previous_truth.scored();
   const SegmentTruth& v = s.vote_segments;
   const SegmentTruth& p = s.previous_segments;

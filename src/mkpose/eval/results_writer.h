@@ -59,7 +59,8 @@ class ResultsWriter {
     int64_t frame_sets_with_posture = 0;
   };
   SubjectStats& Subject(const std::string& name);
-  // segments.csv's rows of one scored subject record.
+  // segments.csv's rows of one scored subject record (segments.csv is open
+  // whenever labels.csv is).
   void WriteSegmentRows(int64_t frame_set, const SubjectRecord& s);
   std::string ConfigYaml() const;
   std::string JointsCsv() const;

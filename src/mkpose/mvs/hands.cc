@@ -58,7 +58,7 @@ int SeparateHands(const std::vector<Eigen::Vector3f>& points, const HandHistory&
   int changed = 0;
   for (size_t i = 0; i < points.size(); ++i) {
     const int label = (*labels)[i];
-    const int hand = label > 0 ? HandOfSegment(SegmentOfLabel(label)) : -1;
+    const int hand = HandOfSegment(SegmentOfLabel(label));
     if (hand < 0) continue;
     const Eigen::Vector3d p = points[i].cast<double>();
     const double d_own = (p - predicted[hand]).squaredNorm();
@@ -81,7 +81,7 @@ void RecordHands(const std::vector<Eigen::Vector3f>& points,
   std::array<Eigen::Vector3d, 2> sum = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   std::array<int, 2> count = {0, 0};
   for (size_t i = 0; i < points.size(); ++i) {
-    const int hand = labels[i] > 0 ? HandOfSegment(SegmentOfLabel(labels[i])) : -1;
+    const int hand = HandOfSegment(SegmentOfLabel(labels[i]));
     if (hand < 0) continue;
     sum[hand] += points[i].cast<double>();
     ++count[hand];

@@ -347,7 +347,7 @@ BlobLabelAgreement CompareBlobLabels(const std::vector<int>& labels,
     } else {
       ++a.other;
     }
-    const int labelled = labels[i] != 0 ? SegmentOfLabel(labels[i]) : 0;
+    const int labelled = SegmentOfLabel(labels[i]);  // 0: unlabelled
     if (labelled >= 1 && labelled <= kNumSegments) {
       ++a.labelled_by_segment[labelled - 1];
       if (points != nullptr) labelled_sum[labelled - 1] += (*points)[i].cast<double>();

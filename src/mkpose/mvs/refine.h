@@ -58,7 +58,9 @@ struct RefineOptions {
   //   points it touches with: the fingertips, the underside of a forearm.
   // Synthetic hand_on_hip / arms_cross, 3 s, seeds 1-24 (mean over seeds,
   // seeds above 20%; all-joint p90 error vs Vicon; mkpose compare on the
-  // sets for the posture):
+  // sets for the posture; measured before mvs.hands and
+  // mvs.label.hand_keep_margin_m, which bring arms_cross to 20.8% on seeds
+  // 1-48, README):
   //                         invalid kept             valid kept  all-joint p90
   //   off (sec. 2.2 rules)  46.3% (24) / 68.0% (24)  >= 98.3%
   //   between, 0.1          20.7% (9) / 44.8% (24)   >= 97.5%    11.8 / 15.3 cm
