@@ -53,6 +53,12 @@ TEST(RecordHands, KeepsTheLastTwoCentroidsOfEachHand) {
   HandHistory none = Sighted({3}, {0.0}, {0.3}, strict);
   EXPECT_EQ(none.hands[0][0].frame, -1);
   EXPECT_EQ(none.hands[1][0].frame, -1);
+  // With separation off nothing reads the history, and nothing is recorded.
+  HandOptions off;
+  off.separate = false;
+  const HandHistory unread = Sighted({3, 4}, {0.0, 0.0}, {0.3, 0.3}, off);
+  EXPECT_EQ(unread.hands[0][0].frame, -1);
+  EXPECT_EQ(unread.hands[1][0].frame, -1);
 }
 
 TEST(PredictHand, ConstantVelocityOverTheFrameGap) {
@@ -103,8 +109,13 @@ TEST(SeparateHands, EachHandPointGoesToTheNearerPredictedHand) {
   const int changed = SeparateHands(points, h, 6, o, &separated);
   EXPECT_EQ(separated, truth);
   EXPECT_EQ(changed, 25);  // 13 of the left hand's 25 points, 12 of the right's
-  // By the last centroids alone (x = -0.10 and 0.12, no step) the left hand at
-  // 0.01 would lie halfway between the two: the step decides.
+  // Without the step the last centroids decide, and they put the left hand on
+  // the wrong side: had it stood at x = -0.11, the left hand at 0.01 would be
+  // nearer the right hand's 0.12, and all of it would become the right hand.
+  std::vector<int> stepless = labels;
+  SeparateHands(points, Sighted({4, 5}, {-0.11, -0.11}, {0.12, 0.12}, o), 6, o,
+                &stepless);
+  for (size_t i = 0; i < 25; ++i) EXPECT_EQ(stepless[i], kRHand) << i;
   // Without both predictions nothing changes.
   std::vector<int> unchanged = labels;
   EXPECT_EQ(SeparateHands(points, Sighted({5}, {-0.10}, {0.12}, o), 6, o, &unchanged), 0);

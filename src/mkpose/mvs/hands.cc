@@ -29,6 +29,11 @@ namespace {
 int HandOfSegment(int segment) {
   return segment == kLHand ? 0 : segment == kRHand ? 1 : -1;
 }
+void CheckOneLabelPerPoint(const char* function, size_t labels, size_t points) {
+  if (labels != points)
+    throw std::invalid_argument(std::string(function) + ": " + std::to_string(labels) +
+                                " labels for " + std::to_string(points) + " points");
+}
 }  // namespace
 
 bool PredictHand(const HandHistory& history, int hand, int64_t frame,
@@ -47,10 +52,7 @@ bool PredictHand(const HandHistory& history, int hand, int64_t frame,
 
 int SeparateHands(const std::vector<Eigen::Vector3f>& points, const HandHistory& history,
                   int64_t frame, const HandOptions& options, std::vector<int>* labels) {
-  if (labels->size() != points.size())
-    throw std::invalid_argument("SeparateHands: " + std::to_string(labels->size()) +
-                                " labels for " + std::to_string(points.size()) +
-                                " points");
+  CheckOneLabelPerPoint("SeparateHands", labels->size(), points.size());
   std::array<Eigen::Vector3d, 2> predicted;
   if (!options.separate || !PredictHand(history, 0, frame, options, &predicted[0]) ||
       !PredictHand(history, 1, frame, options, &predicted[1]))
@@ -74,10 +76,8 @@ int SeparateHands(const std::vector<Eigen::Vector3f>& points, const HandHistory&
 void RecordHands(const std::vector<Eigen::Vector3f>& points,
                  const std::vector<int>& labels, int64_t frame,
                  const HandOptions& options, HandHistory* history) {
-  if (labels.size() != points.size())
-    throw std::invalid_argument("RecordHands: " + std::to_string(labels.size()) +
-                                " labels for " + std::to_string(points.size()) +
-                                " points");
+  CheckOneLabelPerPoint("RecordHands", labels.size(), points.size());
+  if (!options.separate) return;  // only SeparateHands reads the history
   std::array<Eigen::Vector3d, 2> sum = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   std::array<int, 2> count = {0, 0};
   for (size_t i = 0; i < points.size(); ++i) {

@@ -60,7 +60,8 @@ int SeparateHands(const std::vector<Eigen::Vector3f>& points, const HandHistory&
 
 // Records frame set `frame`'s hands: each hand's centroid over the points
 // labelled with it, when there are at least options.min_points of them (the
-// latest sighting becomes the one before).
+// latest sighting becomes the one before). Nothing with options.separate
+// false: only SeparateHands reads the history.
 void RecordHands(const std::vector<Eigen::Vector3f>& points,
                  const std::vector<int>& labels, int64_t frame,
                  const HandOptions& options, HandHistory* history);
