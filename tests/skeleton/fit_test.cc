@@ -430,15 +430,19 @@ TEST(Fit, SurfaceAndLossTermsHaveExactDerivatives) {
   FitOptions o;
   o.surface_weight = 3;
   o.landmark_loss_m = 0.05;
-  const internal::PostureCost cost(d, {}, t, o, q, &blob);
-  ASSERT_EQ(static_cast<int>(cost.surface.size()), o.surface_samples);
-  const std::vector<double> r = FitResiduals(d, {}, t, o, q, q, &blob);
-  int outside = 0;
-  for (int k = static_cast<int>(r.size()) - o.surface_samples;
-       k < static_cast<int>(r.size()); ++k)
-    outside += r[k] > 0;
-  ASSERT_GT(outside, 30) << "the comparison should cover the surface term";
-  ExpectJacobiansMatch(cost, q);
+  for (const char* rule : {"axis", "surface"}) {
+    SCOPED_TRACE(rule);
+    o.surface_rule = rule;
+    const internal::PostureCost cost(d, {}, t, o, q, &blob);
+    ASSERT_EQ(static_cast<int>(cost.surface.size()), o.surface_samples);
+    const std::vector<double> r = FitResiduals(d, {}, t, o, q, q, &blob);
+    int outside = 0;
+    for (int k = static_cast<int>(r.size()) - o.surface_samples;
+         k < static_cast<int>(r.size()); ++k)
+      outside += r[k] > 0;
+    ASSERT_GT(outside, 30) << "the comparison should cover the surface term";
+    ExpectJacobiansMatch(cost, q);
+  }
   FitOptions off;
   EXPECT_EQ(FitResiduals(d, {}, t, off, q, q, &blob), FitResiduals(d, {}, t, off, q, q));
   // A landmark kind weighted 0 stays 0 under the loss (no 0/0).
@@ -446,6 +450,62 @@ TEST(Fit, SurfaceAndLossTermsHaveExactDerivatives) {
   unweighted.primary_weight = 0;
   for (double v : FitResiduals(d, {}, t, unweighted, q, q, &blob))
     ASSERT_TRUE(std::isfinite(v));
+}
+
+// A blob point between the chest and a forearm lying on it, outside both:
+// nearer the forearm's axis (4 cm radius) but the chest's surface (16 cm).
+// "axis" pulls the forearm onto it (into the chest, where a crossed forearm
+// then takes the chest's labels); "surface" pulls the chest, whose surface it
+// is. The residual is the pulled capsule's gap either way.
+TEST(Fit, SurfaceRuleChoosesTheCapsuleAnOutsidePointPulls) {
+  const BodyDimensions d = Dims();
+  PostureParams q = RestPosture({0, 0, 0.98}, 0);  // faces +x, left is +y
+  q[kDofLShoulder + 0] = -1.0;                     // upper arm down,
+  q[kDofLShoulder + 1] = 0.4;
+  q[kDofLShoulder + 2] = -1.2;  // turned in,
+  q[kDofLElbow] = -2.0;         // forearm up across the chest
+  const ModelPose pose = ForwardKinematics(d, q);
+  const Capsule& fa = pose.capsules[kLForearm - 1];
+  ASSERT_LT(SegmentSegmentDistance(fa.a, fa.b, pose.capsules[kTorso - 1].a,
+                                   pose.capsules[kTorso - 1].b),
+            fa.radius + pose.capsules[kTorso - 1].radius + 0.01)
+      << "the forearm should lie on the chest";
+  // The first point of a 5 mm grid around the forearm's middle that is
+  // outside every capsule by 2 mm or more, nearest the forearm by axis and the
+  // torso by surface, with the two gaps at least 5 mm apart.
+  const Eigen::Vector3d mid = 0.5 * (fa.a + fa.b);
+  Eigen::Vector3d p;
+  double torso_gap = 0, forearm_gap = 0;
+  bool found = false;
+  for (int i = -16; i <= 16 && !found; ++i)
+    for (int j = -16; j <= 16 && !found; ++j)
+      for (int k = -16; k <= 16 && !found; ++k) {
+        const Eigen::Vector3d c = mid + 0.005 * Eigen::Vector3d(i, j, k);
+        int by_axis = 0, by_surface = 0;
+        double min_axis = 1e9, min_gap = 1e9;
+        for (const Capsule& cap : pose.capsules) {
+          const double axis = PointSegmentDistance(c, cap.a, cap.b);
+          if (axis < min_axis) min_axis = axis, by_axis = cap.segment;
+          if (axis - cap.radius < min_gap)
+            min_gap = axis - cap.radius, by_surface = cap.segment;
+        }
+        if (min_gap < 0.002 || by_axis != kLForearm || by_surface != kTorso) continue;
+        torso_gap = min_gap;
+        forearm_gap = PointSegmentDistance(c, fa.a, fa.b) - fa.radius;
+        if (forearm_gap < torso_gap + 0.005) continue;
+        p = c;
+        found = true;
+      }
+  ASSERT_TRUE(found) << "no point between the forearm and the chest";
+  const std::vector<Eigen::Vector3f> blob = {p.cast<float>()};
+  FitOptions o;
+  o.surface_weight = 1;  // one sample: the residual is the gap itself
+  o.surface_samples = 1;
+  EXPECT_EQ(o.surface_rule, "axis");
+  // 1 um: the blob is float.
+  EXPECT_NEAR(FitResiduals(d, {}, {}, o, q, q, &blob).back(), forearm_gap, 1e-6);
+  o.surface_rule = "surface";
+  EXPECT_NEAR(FitResiduals(d, {}, {}, o, q, q, &blob).back(), torso_gap, 1e-6);
 }
 
 TEST(Fit, SummaryStartsPessimisticAndBadOptionsThrow) {
@@ -463,6 +523,7 @@ TEST(Fit, SummaryStartsPessimisticAndBadOptionsThrow) {
       {"surface_weight", [](FitOptions* o) { o->surface_weight = -1; }},
       {"surface_weight", [](FitOptions* o) { o->surface_weight = std::nan(""); }},
       {"surface_samples", [](FitOptions* o) { o->surface_samples = 0; }},
+      {"surface_rule", [](FitOptions* o) { o->surface_rule = "nearest"; }},
       {"landmark_loss_m", [](FitOptions* o) { o->landmark_loss_m = -0.1; }},
       {"landmark_loss_m", [](FitOptions* o) { o->landmark_loss_m = std::nan(""); }},
   };

@@ -103,6 +103,7 @@ options:
   posture.fit.spine_straight_weight: 0.1
   posture.fit.surface_weight: 0
   posture.fit.surface_samples: 300
+  posture.fit.surface_rule: axis
   posture.fit.landmark_loss_m: 0
   posture.fit.joint_limits: false
   posture.fit.length_prior_weight: 0.3

@@ -25,6 +25,8 @@ bool FitOptions::Check(std::string* why) const {
   MKPOSE_CHECK_OPTION_GE(spine_straight_weight, 0.0);
   MKPOSE_CHECK_OPTION_GE(surface_weight, 0.0);
   MKPOSE_CHECK_OPTION_GE(surface_samples, 1);
+  MKPOSE_CHECK_OPTION(surface_rule == "axis" || surface_rule == "surface", surface_rule,
+                      "axis or surface");
   MKPOSE_CHECK_OPTION_GE(landmark_loss_m, 0.0);
   MKPOSE_CHECK_OPTION_GE(length_prior_weight, 0.0);
   MKPOSE_CHECK_OPTION_GT(min_length_scale, 0.0);
@@ -54,6 +56,9 @@ void FitOptions::Register(OptionRegistry* r, const std::string& p) {
          "with the nearest axis (0 = paper)");
   r->Add(p + "surface_samples", &surface_samples,
          "beyond eq. (1): blob points the surface term samples");
+  r->Add(p + "surface_rule", &surface_rule,
+         "beyond eq. (1): the capsule an outside blob point pulls: axis (nearest axis) "
+         "or surface (nearest surface)");
   r->Add(p + "landmark_loss_m", &landmark_loss_m,
          "beyond eq. (1): Cauchy loss scale of the landmark residuals, m (0 = paper: "
          "squares)");

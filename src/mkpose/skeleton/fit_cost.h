@@ -127,7 +127,9 @@ struct PostureCost {
     if (!surface.empty()) {
       // Decided on the scalar parts: a sample inside any capsule costs 0;
       // outside, it pulls the capsule with the nearest axis (a thin limb on
-      // the fat torso or pelvis keeps its own points).
+      // the fat torso or pelvis keeps its own points) or, by
+      // FitOptions::surface_rule, the nearest surface.
+      const bool by_surface = options.surface_rule == "surface";
       std::array<Eigen::Vector3d, kNumSegments> a0, b0;
       for (int c = 0; c < kNumSegments; ++c) {
         a0[c] = ScalarPart(pose.a[c]);
@@ -137,12 +139,13 @@ struct PostureCost {
           options.surface_weight / std::sqrt(static_cast<double>(surface.size()));
       for (const Eigen::Vector3d& p : surface) {
         bool inside = false;
-        double nearest_axis = std::numeric_limits<double>::infinity();
+        double nearest_key = std::numeric_limits<double>::infinity();
         int nearest = 0;
         for (int c = 0; c < kNumSegments; ++c) {
           const double axis = PointSegmentDistance(p, a0[c], b0[c]);
           inside |= axis <= dims.radius[c + 1];
-          if (axis < nearest_axis) nearest_axis = axis, nearest = c;
+          const double key = by_surface ? axis - dims.radius[c + 1] : axis;
+          if (key < nearest_key) nearest_key = key, nearest = c;
         }
         residual[k++] =
             inside ? T(0)
