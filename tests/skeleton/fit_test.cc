@@ -430,6 +430,7 @@ TEST(Fit, SurfaceAndLossTermsHaveExactDerivatives) {
   FitOptions o;
   o.surface_weight = 3;
   o.landmark_loss_m = 0.05;
+  o.wrist_straight_weight = 0.5;
   for (const char* rule : {"axis", "surface"}) {
     SCOPED_TRACE(rule);
     o.surface_rule = rule;
@@ -508,6 +509,40 @@ TEST(Fit, SurfaceRuleChoosesTheCapsuleAnOutsidePointPulls) {
   EXPECT_NEAR(FitResiduals(d, {}, {}, o, q, q, &blob).back(), torso_gap, 1e-6);
 }
 
+// The wrist and elbow rings lost (as where a forearm lies on the other arm):
+// the hand's tip alone lets the hand fold about it, and the temporal term
+// holds whatever bend the start had. The straight-wrist pull takes a 0.8 rad
+// bend out (below 0.2 rad) and keeps the hand's tip on its landmark; at 0 the
+// cost is eq. (1)'s.
+TEST(Fit, WristStraightPullUnfoldsAHandTheRingsDoNotSee) {
+  const BodyDimensions d = Dims();
+  const PostureParams truth = SomePosture();  // left wrist 0.3 rad
+  LandmarkTargets t = ExactTargets(d, truth);
+  for (int s : {kLmLWrist, kLmLElbow}) t.valid[kNumPrimary + s] = false;
+  const Eigen::Vector3d tip = t.position[kLmLHand];
+  PostureParams start = truth;
+  start[kDofLWrist] = 0.8;
+  start[kDofLElbow] += 0.3;  // so that the fold is not where the tip wants it
+  const auto pairs = IntersectionPairs(d, RestPosture({0, 0, 1}, 0));
+  FitOptions o;
+  PostureParams q = start;
+  FitPosture(d, pairs, t, o, &q);
+  EXPECT_GT(std::abs(q[kDofLWrist]), 0.4) << "without the pull the fold should stay";
+  o.wrist_straight_weight = 1;
+  q = start;
+  const FitSummary s = FitPosture(d, pairs, t, o, &q);
+  EXPECT_TRUE(s.usable()) << s.BriefReport();
+  EXPECT_LT(std::abs(q[kDofLWrist]), 0.2) << s.BriefReport();
+  EXPECT_LT((ForwardKinematics(d, q).landmarks[kLmLHand] - tip).norm(), 0.02);
+  // The residuals: two more, the weight times each wrist's angle.
+  FitOptions off;
+  const std::vector<double> r0 = FitResiduals(d, pairs, t, off, start, q);
+  const std::vector<double> r1 = FitResiduals(d, pairs, t, o, start, q);
+  ASSERT_EQ(r1.size(), r0.size() + 2);
+  EXPECT_DOUBLE_EQ(r1[r1.size() - 2], q[kDofLWrist]);
+  EXPECT_DOUBLE_EQ(r1[r1.size() - 1], q[kDofRWrist]);
+}
+
 TEST(Fit, SummaryStartsPessimisticAndBadOptionsThrow) {
   FitSummary s;
   EXPECT_FALSE(s.usable());
@@ -524,6 +559,7 @@ TEST(Fit, SummaryStartsPessimisticAndBadOptionsThrow) {
       {"surface_weight", [](FitOptions* o) { o->surface_weight = std::nan(""); }},
       {"surface_samples", [](FitOptions* o) { o->surface_samples = 0; }},
       {"surface_rule", [](FitOptions* o) { o->surface_rule = "nearest"; }},
+      {"wrist_straight_weight", [](FitOptions* o) { o->wrist_straight_weight = -1; }},
       {"landmark_loss_m", [](FitOptions* o) { o->landmark_loss_m = -0.1; }},
       {"landmark_loss_m", [](FitOptions* o) { o->landmark_loss_m = std::nan(""); }},
   };

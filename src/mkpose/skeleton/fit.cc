@@ -23,6 +23,7 @@ bool FitOptions::Check(std::string* why) const {
   MKPOSE_CHECK_OPTION_GE(intersection_weight, 0.0);
   MKPOSE_CHECK_OPTION_GE(temporal_weight, 0.0);
   MKPOSE_CHECK_OPTION_GE(spine_straight_weight, 0.0);
+  MKPOSE_CHECK_OPTION_GE(wrist_straight_weight, 0.0);
   MKPOSE_CHECK_OPTION_GE(surface_weight, 0.0);
   MKPOSE_CHECK_OPTION_GE(surface_samples, 1);
   MKPOSE_CHECK_OPTION(surface_rule == "axis" || surface_rule == "surface", surface_rule,
@@ -51,6 +52,8 @@ void FitOptions::Register(OptionRegistry* r, const std::string& p) {
          "beyond eq. (1): pull of joint angles to the start posture (0 = paper)");
   r->Add(p + "spine_straight_weight", &spine_straight_weight,
          "beyond eq. (1): pull of the spine toward straight (0 = paper)");
+  r->Add(p + "wrist_straight_weight", &wrist_straight_weight,
+         "beyond eq. (1): pull of each wrist toward straight (0 = paper)");
   r->Add(p + "surface_weight", &surface_weight,
          "beyond eq. (1): pull of blob points outside every capsule on the capsule "
          "with the nearest axis (0 = paper)");

@@ -37,6 +37,17 @@ struct FitOptions {
   // "pelvis forward, torso leaning back" costs the landmarks almost nothing;
   // a real bend (0.5 rad) moves the neck by ~0.2 m and still wins. 0 = paper.
   double spine_straight_weight = 0.1;
+  // Beyond eq. (1): a pull of each wrist (its one flexion angle) toward
+  // straight. Where a forearm lies on another limb the wrist and elbow rings
+  // are lost or gated for many frame sets, and the hand's tip alone lets the
+  // model fold the hand about it, so the forearm's far end strays (synthetic
+  // arms_cross seed 4 with the surface term: the fitted left wrist 10-17 cm
+  // off while the hand's tip is within 4-9 cm). At 1 a wrist bent 0.1 rad
+  // costs what a landmark 10 cm off does. The synthetic bodies do bend their
+  // wrists (arms_cross turns each hand across the other arm), so there the
+  // pull works against the truth; measured in README.md ("Fitting the blob's
+  // surface"). 0 = paper.
+  double wrist_straight_weight = 0.0;
   // Beyond eq. (1): the blob's surface. Eq. (1) sees the body only through its
   // 14 landmarks, and between the neck and the knees there is none, so the
   // trunk can twist and slide under the limbs at little cost. Each of
@@ -117,7 +128,8 @@ FitSummary FitPosture(const BodyDimensions& dims,
 
 // The residuals of the fit at q (double), for tests and diagnostics: 3 per
 // valid landmark, one per pair, then the temporal term against `start`, the
-// straight-spine term and the surface term's samples of `surface`.
+// straight-spine term, the straight-wrist term and the surface term's samples
+// of `surface`.
 std::vector<double> FitResiduals(const BodyDimensions& dims,
                                  const std::vector<std::pair<int, int>>& pairs,
                                  const LandmarkTargets& targets,

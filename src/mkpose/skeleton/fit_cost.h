@@ -61,7 +61,8 @@ struct PostureCost {
   int num_residuals() const {
     return 3 * static_cast<int>(active.size()) + static_cast<int>(pairs.size()) +
            (options.temporal_weight > 0 ? kNumDof - kDofRootRx : 0) +
-           (options.spine_straight_weight > 0 ? 3 : 0) + static_cast<int>(surface.size());
+           (options.spine_straight_weight > 0 ? 3 : 0) +
+           (options.wrist_straight_weight > 0 ? 2 : 0) + static_cast<int>(surface.size());
   }
 
   template <typename T>
@@ -124,6 +125,9 @@ struct PostureCost {
     if (options.spine_straight_weight > 0)
       for (int p = kDofSpine; p < kDofSpine + 3; ++p)
         residual[k++] = T(options.spine_straight_weight) * q[p];
+    if (options.wrist_straight_weight > 0)
+      for (int p : {kDofLWrist, kDofRWrist})
+        residual[k++] = T(options.wrist_straight_weight) * q[p];
     if (!surface.empty()) {
       // Decided on the scalar parts: a sample inside any capsule costs 0;
       // outside, it pulls the capsule with the nearest axis (a thin limb on
