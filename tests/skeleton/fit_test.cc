@@ -513,7 +513,7 @@ TEST(Fit, SurfaceRuleChoosesTheCapsuleAnOutsidePointPulls) {
 // the hand's tip alone lets the hand fold about it, and the temporal term
 // holds whatever bend the start had. The straight-wrist pull takes a 0.8 rad
 // bend out (below 0.2 rad) and keeps the hand's tip on its landmark; at 0 the
-// cost is eq. (1)'s.
+// term is absent.
 TEST(Fit, WristStraightPullUnfoldsAHandTheRingsDoNotSee) {
   const BodyDimensions d = Dims();
   const PostureParams truth = SomePosture();  // left wrist 0.3 rad

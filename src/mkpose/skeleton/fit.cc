@@ -56,7 +56,7 @@ void FitOptions::Register(OptionRegistry* r, const std::string& p) {
          "beyond eq. (1): pull of each wrist toward straight (0 = paper)");
   r->Add(p + "surface_weight", &surface_weight,
          "beyond eq. (1): pull of blob points outside every capsule on the capsule "
-         "with the nearest axis (0 = paper)");
+         "surface_rule picks (0 = paper)");
   r->Add(p + "surface_samples", &surface_samples,
          "beyond eq. (1): blob points the surface term samples");
   r->Add(p + "surface_rule", &surface_rule,

@@ -52,7 +52,8 @@ struct FitOptions {
   // 14 landmarks, and between the neck and the knees there is none, so the
   // trunk can twist and slide under the limbs at little cost. Each of
   // surface_samples blob points (every n/surface_samples-th) outside every
-  // capsule pulls the surface of the capsule whose axis is nearest: residual
+  // capsule pulls the surface of one capsule (surface_rule: the one whose
+  // axis, or whose surface, is nearest): residual
   // surface_weight * (axis distance - radius) / sqrt(surface_samples), so the
   // term is the weight squared times the mean squared gap, whatever the sample
   // count. The tracker passes the blob to its tracking fits only (not to the
