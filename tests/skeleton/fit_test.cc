@@ -467,36 +467,33 @@ TEST(Fit, SurfaceRuleChoosesTheCapsuleAnOutsidePointPulls) {
   q[kDofLElbow] = -2.0;         // forearm up across the chest
   const ModelPose pose = ForwardKinematics(d, q);
   const Capsule& fa = pose.capsules[kLForearm - 1];
-  ASSERT_LT(SegmentSegmentDistance(fa.a, fa.b, pose.capsules[kTorso - 1].a,
-                                   pose.capsules[kTorso - 1].b),
-            fa.radius + pose.capsules[kTorso - 1].radius + 0.01)
+  const Capsule& torso = pose.capsules[kTorso - 1];
+  ASSERT_LT(SegmentSegmentDistance(fa.a, fa.b, torso.a, torso.b),
+            fa.radius + torso.radius + 0.01)
       << "the forearm should lie on the chest";
   // The first point of a 5 mm grid around the forearm's middle that is
   // outside every capsule by 2 mm or more, nearest the forearm by axis and the
   // torso by surface, with the two gaps at least 5 mm apart.
+  auto between = [&](const Eigen::Vector3d& c) {
+    const Capsule *by_axis = nullptr, *by_surface = nullptr;
+    for (const Capsule& cap : pose.capsules) {
+      if (!by_axis || PointSegmentDistance(c, cap.a, cap.b) <
+                          PointSegmentDistance(c, by_axis->a, by_axis->b))
+        by_axis = &cap;
+      if (!by_surface || cap.SignedDistance(c) < by_surface->SignedDistance(c))
+        by_surface = &cap;
+    }
+    return by_axis->segment == kLForearm && by_surface->segment == kTorso &&
+           by_surface->SignedDistance(c) >= 0.002 &&
+           fa.SignedDistance(c) >= by_surface->SignedDistance(c) + 0.005;
+  };
   const Eigen::Vector3d mid = 0.5 * (fa.a + fa.b);
   Eigen::Vector3d p;
-  double torso_gap = 0, forearm_gap = 0;
   bool found = false;
-  for (int i = -16; i <= 16 && !found; ++i)
-    for (int j = -16; j <= 16 && !found; ++j)
-      for (int k = -16; k <= 16 && !found; ++k) {
-        const Eigen::Vector3d c = mid + 0.005 * Eigen::Vector3d(i, j, k);
-        int by_axis = 0, by_surface = 0;
-        double min_axis = 1e9, min_gap = 1e9;
-        for (const Capsule& cap : pose.capsules) {
-          const double axis = PointSegmentDistance(c, cap.a, cap.b);
-          if (axis < min_axis) min_axis = axis, by_axis = cap.segment;
-          if (axis - cap.radius < min_gap)
-            min_gap = axis - cap.radius, by_surface = cap.segment;
-        }
-        if (min_gap < 0.002 || by_axis != kLForearm || by_surface != kTorso) continue;
-        torso_gap = min_gap;
-        forearm_gap = PointSegmentDistance(c, fa.a, fa.b) - fa.radius;
-        if (forearm_gap < torso_gap + 0.005) continue;
-        p = c;
-        found = true;
-      }
+  for (int n = 0; n < 33 * 33 * 33 && !found; ++n) {
+    p = mid + 0.005 * Eigen::Vector3d(n / (33 * 33) - 16, n / 33 % 33 - 16, n % 33 - 16);
+    found = between(p);
+  }
   ASSERT_TRUE(found) << "no point between the forearm and the chest";
   const std::vector<Eigen::Vector3f> blob = {p.cast<float>()};
   FitOptions o;
@@ -504,9 +501,9 @@ TEST(Fit, SurfaceRuleChoosesTheCapsuleAnOutsidePointPulls) {
   o.surface_samples = 1;
   EXPECT_EQ(o.surface_rule, "axis");
   // 1 um: the blob is float.
-  EXPECT_NEAR(FitResiduals(d, {}, {}, o, q, q, &blob).back(), forearm_gap, 1e-6);
+  EXPECT_NEAR(FitResiduals(d, {}, {}, o, q, q, &blob).back(), fa.SignedDistance(p), 1e-6);
   o.surface_rule = "surface";
-  EXPECT_NEAR(FitResiduals(d, {}, {}, o, q, q, &blob).back(), torso_gap, 1e-6);
+  EXPECT_NEAR(FitResiduals(d, {}, {}, o, q, q, &blob).back(), torso.SignedDistance(p), 1e-6);
 }
 
 // The wrist and elbow rings lost (as where a forearm lies on the other arm):
