@@ -61,6 +61,14 @@ void BM_PostureUpdateSurface(benchmark::State& state) {
   o.fit.landmark_loss_m = 0.1;
   PostureUpdate(state, o);
 }
+// BM_PostureUpdateSurfaceRule: the README's setting for the posture, the
+// surface term at 2 with the nearest-surface rule and no landmark loss.
+void BM_PostureUpdateSurfaceRule(benchmark::State& state) {
+  PostureTrackerOptions o;
+  o.fit.surface_weight = 2;
+  o.fit.surface_rule = "surface";
+  PostureUpdate(state, o);
+}
 
 // The whole posture step including the naive graph build.
 void BM_PostureStepWithGraph(benchmark::State& state) {
@@ -108,6 +116,7 @@ void BM_Fit(benchmark::State& state) {
 
 BENCHMARK(BM_PostureUpdate)->Arg(20)->Arg(25)->Arg(30)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PostureUpdateSurface)->Arg(25)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PostureUpdateSurfaceRule)->Arg(25)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PostureStepWithGraph)->Arg(25)->Arg(30)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PostureInitialise)->Arg(25)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Fit)->Unit(benchmark::kMillisecond);

@@ -496,11 +496,17 @@ TEST_P(SelfContact, GivenTruePreviousLabelsTheVoteCutsMostInvalidEdges) {
   EXPECT_EQ(l["truth_votes_inherited_pct"].AsNumber(), 0.0);
   EXPECT_EQ(l["truth_votes_spilled_pct"].AsNumber(), 100.0);
   ExpectSegmentsCsvFromTruth(run, rows);
-  // With that graph the tracker keeps both hands through the contact. On
-  // arms_cross AGEX puts two extrema on one hand where the fingertips cross;
-  // without posture.min_hand_separation_m the other hand's label takes one and
-  // the hands swap for the rest of the run (this seed: hand p90 0.46 and 0.47 m;
-  // 0.08 and 0.03 m with it; over seeds 1-24 lost on 12, with it on 5).
+  // With that graph the tracker keeps both hands through the contact on this
+  // seed (hand p90 4.5 and 3.3 cm). It does not on every seed: on arms_cross
+  // AGEX can put two extrema on one hand where the fingertips cross and the
+  // hands swap for the rest of the run (seeds 1-24: a hand's p90 above 15 cm
+  // on 9, on 6 without posture.min_hand_separation_m, which was meant to stop
+  // the swap and did when it was added: 12 without, 5 with; with the fitted posture's
+  // labels the rule still pays: 20.8% of the invalid edges kept on seeds 1-48 with it,
+  // 23.8% without). Which seeds swap moves with any change of the fit: with
+  // posture.fit.surface_weight=2, the surface rule, wrist_straight_weight 0.5
+  // and contact_fraction 0.08 this one does (both hands ~48 cm at p90), and 9
+  // of 24 do.
   EXPECT_LT(TruthP90(run, "LHand"), 0.15);
   EXPECT_LT(TruthP90(run, "RHand"), 0.15);
   // sec. 2.2's rules alone, for the transport: most invalid edges go.

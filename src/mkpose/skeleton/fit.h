@@ -46,7 +46,10 @@ struct FitOptions {
   // costs what a landmark 10 cm off does. The synthetic bodies do bend their
   // wrists (arms_cross turns each hand across the other arm), so there the
   // pull works against the truth; measured in README.md ("Fitting the blob's
-  // surface"). 0 = paper.
+  // surface"). With surface_weight 2 it costs the resting wrist of
+  // hand_on_hip (p90 60 -> 87 mm at 0.5), and it loses the right hand in
+  // PostureTracker's occlusion test (48 cm off at the end, 4 cm without the
+  // pull). 0 = paper.
   double wrist_straight_weight = 0.0;
   // Beyond eq. (1): the blob's surface. Eq. (1) sees the body only through its
   // 14 landmarks, and between the neck and the knees there is none, so the
