@@ -290,7 +290,8 @@ TEST(Mvs, IssueFiguresOnHandOnHip) { ExpectIssueFigures("hand_on_hip"); }
 
 // NOT MET on arms_cross on 18 of 48 seeds, so disabled (run it with
 // --gtest_also_run_disabled_tests; this seed passes): seeds 1-48 keep
-// 8.6-49.5% (mean 20.8%; this seed 14.6%), valid >= 95.7%; without
+// 8.6-49.5% (mean 20.8%; this seed 14.6%), valid >= 95.7%, and seeds 49-72,
+// generated after the defaults were chosen, 24.1% (12 above 20%); without
 // mvs.hands and mvs.label.hand_keep_margin_m 36.6% (45 above 20%), with
 // mvs.hands alone 27.0%; "between" kept 22-58% (mean 44.8%, seeds 1-24,
 // before both). The figures below were measured before both rules. Nearly
