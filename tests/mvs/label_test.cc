@@ -2,12 +2,15 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
 #include <stdexcept>
 #include <string>
 
 #include "mkpose/geometry/body.h"
+#include "mkpose/geometry/distance.h"
 #include "mkpose/util/error.h"
 
 namespace mkpose {
@@ -388,6 +391,82 @@ TEST(ClosestSegment, SurfaceDistanceThenAxis) {
   // No capsule with a candidate label.
   EXPECT_EQ(ClosestSegment({0.0f, 0.0f, 1.3f}, TwoSegments(), {kHead}), 0);
   EXPECT_EQ(ClosestSegment({0.0f, 0.0f, 1.3f}, {}), 0);
+}
+
+// LabelPreviousPoints passes over capsules whose centre is beyond half the
+// axis plus the radius. The labels must be those of scanning every capsule
+// with the point-segment distance (the loop below, sec. 2.1 as written), also
+// for points on a capsule's surface to the last bit (which the bound's slack
+// must not pass over), with margins, scales, both contest rules, two subjects,
+// a degenerate (ball) capsule and NaN points.
+TEST(LabelPreviousPoints, SkippingFarCapsulesChangesNoLabel) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  std::vector<SubjectCapsules> posture(2);
+  for (int s = 0; s < 2; ++s) {
+    posture[s].subject = s;
+    for (int k = 0; k < 15; ++k) {
+      const Eigen::Vector3d a(u(rng), u(rng), 1 + u(rng));
+      const Eigen::Vector3d b =
+          k == 3 ? a : Eigen::Vector3d(a + 0.3 * Eigen::Vector3d(u(rng), u(rng), u(rng)));
+      posture[s].capsules.push_back(Capsule(a, b, 0.02 + 0.1 * (u(rng) + 0.5), k + 1));
+    }
+  }
+  std::vector<Eigen::Vector3f> points;
+  for (int i = 0; i < 4000; ++i) points.emplace_back(u(rng), u(rng), 1 + u(rng));
+  // Points on the surfaces: along a random direction from a random point of
+  // the axis, at the radius (in float, so some land a hair inside, some out).
+  for (const SubjectCapsules& s : posture)
+    for (const Capsule& c : s.capsules)
+      for (int i = 0; i < 40; ++i) {
+        const double t = i % 4 == 0 ? -0.1 : i % 4 == 1 ? 1.1 : u(rng) + 0.5;
+        const Eigen::Vector3d on = c.a + std::clamp(t, 0.0, 1.0) * (c.b - c.a);
+        const Eigen::Vector3d d =
+            Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized() * c.radius;
+        points.push_back((on + d).cast<float>());
+      }
+  points.emplace_back(std::nanf(""), 0.0f, 1.0f);
+  for (const double margin : {0.0, 0.01})
+    for (const double scale : {1.0, 1.5})
+      for (const char* contested : {"axis", "relative"}) {
+        LabelOptions o;
+        o.capsule_margin_m = margin;
+        o.capsule_scale = scale;
+        o.contested = contested;
+        const std::vector<int> labels = LabelPreviousPoints(points, posture, o);
+        ASSERT_EQ(labels.size(), points.size());
+        for (size_t i = 0; i < points.size(); ++i) {
+          const Eigen::Vector3d p = points[i].cast<double>();
+          double best_key = std::numeric_limits<double>::infinity();
+          int best = 0;
+          for (const SubjectCapsules& s : posture)
+            for (const Capsule& c : s.capsules) {
+              const double axis = PointSegmentDistance(p, c.a, c.b);
+              const double radius = (c.radius + margin) * scale;
+              if (!(axis <= radius)) continue;
+              const int label = LabelOf(s.subject, c.segment);
+              const double key =
+                  o.contested == "relative" && radius > 0 ? axis / radius : axis;
+              if (key < best_key || (key == best_key && label < best)) {
+                best_key = key;
+                best = label;
+              }
+            }
+          ASSERT_EQ(labels[i], best) << "point " << i << ", margin " << margin
+                                     << ", scale " << scale << ", " << contested;
+        }
+      }
+  // The surface points do test the bound's edge: many are inside by less than
+  // a micrometre.
+  int shallow = 0;
+  for (size_t i = 4000; i + 1 < points.size(); ++i)
+    for (const SubjectCapsules& s : posture)
+      for (const Capsule& c : s.capsules) {
+        const double gap =
+            c.radius - PointSegmentDistance(points[i].cast<double>(), c.a, c.b);
+        if (gap >= 0 && gap < 1e-6) ++shallow;
+      }
+  EXPECT_GT(shallow, 100);
 }
 
 }  // namespace

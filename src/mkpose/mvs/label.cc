@@ -163,12 +163,32 @@ std::vector<int> LabelPreviousPoints(const std::vector<Eigen::Vector3f>& points,
   s.points = static_cast<int>(points.size());
   std::vector<int> labels(points.size(), 0);
   const bool relative = options.contested == "relative";
+  // A point farther than half the axis plus the radius from a capsule's
+  // centre is outside it (axis distance >= centre distance - half axis), so
+  // most capsules are passed over without the point-segment distance. The
+  // bound is widened by 1e-9 relative (and 1e-18 m^2) so that no point the
+  // distance would put inside, to the last bit, is passed over: the labels
+  // are the full scan's (LabelPreviousPoints.SkippingFarCapsulesChangesNoLabel).
+  struct Reach {
+    Eigen::Vector3d centre;
+    double squared;  // negative: no point is inside
+  };
+  std::vector<Reach> reach;
+  for (const SubjectCapsules& subject : posture)
+    for (const Capsule& c : subject.capsules) {
+      const double radius = (c.radius + options.capsule_margin_m) * options.capsule_scale;
+      const double r = 0.5 * (c.b - c.a).norm() + radius;
+      reach.push_back({0.5 * (c.a + c.b), r >= 0 ? r * r * (1 + 1e-9) + 1e-18 : -1.0});
+    }
   for (size_t i = 0; i < points.size(); ++i) {
     const Eigen::Vector3d p = points[i].cast<double>();
     double best_axis = std::numeric_limits<double>::infinity();
     int best = 0, inside = 0;
+    size_t k = 0;
     for (const SubjectCapsules& subject : posture)
       for (const Capsule& c : subject.capsules) {
+        const Reach& bound = reach[k++];
+        if ((p - bound.centre).squaredNorm() > bound.squared) continue;  // outside
         const double axis = PointSegmentDistance(p, c.a, c.b);
         const double radius =
             (c.radius + options.capsule_margin_m) * options.capsule_scale;
