@@ -170,6 +170,7 @@ std::vector<int> LabelPreviousPoints(const std::vector<Eigen::Vector3f>& points,
   // distance would put inside, to the last bit, is passed over: the labels
   // are the full scan's (LabelPreviousPoints.SkippingFarCapsulesChangesNoLabel).
   struct Reach {
+    double radius;  // grown by the margin and the scale
     Eigen::Vector3d centre;
     double squared;  // negative: no point is inside
   };
@@ -178,7 +179,8 @@ std::vector<int> LabelPreviousPoints(const std::vector<Eigen::Vector3f>& points,
     for (const Capsule& c : subject.capsules) {
       const double radius = (c.radius + options.capsule_margin_m) * options.capsule_scale;
       const double r = 0.5 * (c.b - c.a).norm() + radius;
-      reach.push_back({0.5 * (c.a + c.b), r >= 0 ? r * r * (1 + 1e-9) + 1e-18 : -1.0});
+      reach.push_back(
+          {radius, 0.5 * (c.a + c.b), r >= 0 ? r * r * (1 + 1e-9) + 1e-18 : -1.0});
     }
   for (size_t i = 0; i < points.size(); ++i) {
     const Eigen::Vector3d p = points[i].cast<double>();
@@ -190,8 +192,7 @@ std::vector<int> LabelPreviousPoints(const std::vector<Eigen::Vector3f>& points,
         const Reach& bound = reach[k++];
         if ((p - bound.centre).squaredNorm() > bound.squared) continue;  // outside
         const double axis = PointSegmentDistance(p, c.a, c.b);
-        const double radius =
-            (c.radius + options.capsule_margin_m) * options.capsule_scale;
+        const double radius = bound.radius;
         if (!(axis <= radius)) continue;  // NaN: outside
         ++inside;
         const int label = LabelOf(subject.subject, c.segment);
