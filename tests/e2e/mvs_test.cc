@@ -236,6 +236,28 @@ TEST(Mvs, RestingHandIsKeptOnEverySeedBeyondChance) {
   }
 }
 
+// posture.fit.surface_labels feeds the MVS labels to the fit's surface term:
+// with the MVS on, the fitted joints differ from the same surface fit
+// without them; with mvs.enabled=false there are no labels, and the option
+// changes nothing, to the byte.
+TEST(Mvs, SurfaceLabelsReachTheFitOnlyWithTheMvs) {
+  const fs::path seq = SyntheticSequence("hand_on_hip", 2.0);
+  const std::vector<std::string> fit = {"posture.fit.surface_weight=2",
+                                        "posture.fit.surface_rule=surface"};
+  auto with = [&](std::vector<std::string> sets, const std::vector<std::string>& more) {
+    sets.insert(sets.end(), more.begin(), more.end());
+    return sets;
+  };
+  const std::string on = "posture.fit.surface_labels=true", naive = "mvs.enabled=false";
+  EXPECT_NE(
+      ReadFile(RunPipeline(seq, "labels_fit_mvs", fit) / "joints.csv"),
+      ReadFile(RunPipeline(seq, "labels_fit_mvs_on", with(fit, {on})) / "joints.csv"));
+  EXPECT_EQ(
+      ReadFile(RunPipeline(seq, "labels_fit_naive", with(fit, {naive})) / "joints.csv"),
+      ReadFile(RunPipeline(seq, "labels_fit_naive_on", with(fit, {naive, on})) /
+               "joints.csv"));
+}
+
 // summary.json splits the invalid edges by the contact they cross: the
 // counts add up to graph.csv's, and on hand_on_hip the contact with the most
 // of them is the resting left hand's (on the pelvis, the thigh or the torso).

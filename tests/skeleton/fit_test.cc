@@ -7,8 +7,10 @@
 #include <cstring>
 #include <functional>
 #include <random>
+#include <stdexcept>
 
 #include "mkpose/geodesic/landmarks.h"
+#include "mkpose/geometry/body.h"
 #include "mkpose/skeleton/fit_cost.h"
 #include "mkpose/util/error.h"
 
@@ -504,6 +506,48 @@ TEST(Fit, SurfaceRuleChoosesTheCapsuleAnOutsidePointPulls) {
   EXPECT_NEAR(FitResiduals(d, {}, {}, o, q, q, &blob).back(), fa.SignedDistance(p), 1e-6);
   o.surface_rule = "surface";
   EXPECT_NEAR(FitResiduals(d, {}, {}, o, q, q, &blob).back(), torso.SignedDistance(p), 1e-6);
+}
+
+// FitOptions::surface_labels: a sample the MVS labelled pulls its label's
+// capsule even from inside another one. A point inside the torso (which the
+// rules leave alone: residual 0) labelled LForearm pulls the left forearm,
+// lying on the chest, by its gap to the forearm's surface; labelled Torso,
+// or unlabelled, it costs nothing; a label of another subject is no label.
+TEST(Fit, SurfaceLabelsLetALabelledPointPullItsOwnCapsule) {
+  const BodyDimensions d = Dims();
+  PostureParams q = RestPosture({0, 0, 0.98}, 0);
+  q[kDofLShoulder + 0] = -1.0;
+  q[kDofLShoulder + 1] = 0.4;
+  q[kDofLShoulder + 2] = -1.2;
+  q[kDofLElbow] = -2.0;  // the left forearm up across the chest
+  const ModelPose pose = ForwardKinematics(d, q);
+  const Capsule& fa = pose.capsules[kLForearm - 1];
+  const Capsule& torso = pose.capsules[kTorso - 1];
+  // On the torso's axis, 5 cm below its top: inside the torso only, more
+  // than 3 cm outside the forearm.
+  const Eigen::Vector3d p = torso.b + 0.05 * (torso.a - torso.b).normalized();
+  ASSERT_LT(torso.SignedDistance(p), -0.05);
+  ASSERT_GT(fa.SignedDistance(p), 0.03);
+  const std::vector<Eigen::Vector3f> blob = {p.cast<float>()};
+  FitOptions o;
+  o.surface_weight = 1;  // one sample: the residual is the gap itself
+  o.surface_samples = 1;
+  o.surface_rule = "surface";
+  o.surface_labels = true;
+  auto residual = [&](const std::vector<int>* labels) {
+    return FitResiduals(d, {}, {}, o, q, q, &blob, labels).back();
+  };
+  const std::vector<int> forearm = {LabelOf(0, kLForearm)}, trunk = {LabelOf(0, kTorso)},
+                         other = {LabelOf(1, kLForearm)}, none = {0};
+  EXPECT_EQ(residual(nullptr), 0.0);
+  EXPECT_NEAR(residual(&forearm), fa.SignedDistance(p), 1e-6);  // 1 um: float blob
+  EXPECT_EQ(residual(&trunk), 0.0);
+  EXPECT_EQ(residual(&other), 0.0);
+  EXPECT_EQ(residual(&none), 0.0);
+  const std::vector<int> two = {kLForearm, kTorso};
+  EXPECT_THROW(residual(&two), std::invalid_argument);
+  o.surface_labels = false;  // the labels are not used
+  EXPECT_EQ(residual(&forearm), 0.0);
 }
 
 // The wrist and elbow rings lost (as where a forearm lies on the other arm):

@@ -140,6 +140,40 @@ TEST(PostureTracker, SurfaceTermReachesTheTrackingFits) {
   EXPECT_GT(largest_difference, 0.005);
 }
 
+// FitOptions::surface_labels reaches the tracking fits through Update's
+// labels: the wave tracked with every point labelled LHand (a labelling
+// that pulls the left hand's capsule over the whole body) is fitted
+// differently from the same tracker given no labels, and with the option off
+// the labels change nothing, to the bit.
+TEST(PostureTracker, SurfaceLabelsReachTheTrackingFits) {
+  PostureTrackerOptions with;
+  with.fit.surface_weight = 2;
+  with.fit.surface_rule = "surface";
+  with.fit.surface_labels = true;
+  PostureTrackerOptions off = with;
+  off.fit.surface_labels = false;
+  PostureTracker unlabelled(with), labelled(with), ignored(off), plain(off);
+  const BodyCloud tpose = MakeTestBody(test::TPose(1.75, 0.6));
+  for (PostureTracker* t : {&unlabelled, &labelled, &ignored, &plain})
+    ASSERT_EQ(UpdateWith(t, tpose).status, PostureStatus::kInitialised);
+  double largest_difference = 0;
+  for (int k = 1; k <= 4; ++k) {
+    const BodyCloud b = MakeTestBody(test::Wave(k / 4.0, 1.75, 0.6));
+    const Graph g = BuildNaiveGraph(b.points, GraphOptions());
+    const std::vector<int> labels(b.points.size(), LabelOf(0, kLHand));
+    const PostureEstimate e0 = unlabelled.Update(b.points, g);
+    const PostureEstimate e1 = labelled.Update(b.points, g, &labels);
+    const PostureEstimate e2 = ignored.Update(b.points, g, &labels);
+    const PostureEstimate e3 = plain.Update(b.points, g);
+    for (int j = 0; j < kNumJoints; ++j) {
+      largest_difference =
+          std::max(largest_difference, (e0.joints[j] - e1.joints[j]).norm());
+      EXPECT_EQ(e2.joints[j], e3.joints[j]) << k << " " << JointName(j);
+    }
+  }
+  EXPECT_GT(largest_difference, 0.02);
+}
+
 // Occludes the right forearm while it rises, shows it again; returns the
 // right hand's error at the end.
 double OcclusionRun(const PostureTrackerOptions& options, PostureEstimate* last) {

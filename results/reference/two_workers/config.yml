@@ -105,6 +105,7 @@ options:
   posture.fit.surface_weight: 0
   posture.fit.surface_samples: 300
   posture.fit.surface_rule: axis
+  posture.fit.surface_labels: false
   posture.fit.landmark_loss_m: 0
   posture.fit.joint_limits: false
   posture.fit.length_prior_weight: 0.3

@@ -625,7 +625,8 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
 
     auto it = trackers.find(part.track);
     if (it == trackers.end()) it = trackers.emplace(part.track, PostureTracker(o.posture)).first;
-    const PostureEstimate est = it->second.Update(points, *graph);
+    const PostureEstimate est =
+        it->second.Update(points, *graph, mvs_labels.empty() ? nullptr : &mvs_labels);
     out->stage_ms[kStageAgex] += est.agex_ms;
     out->stage_ms[kStageLandmarks] += est.landmarks_ms;
     out->stage_ms[kStageFit] += est.fit_ms;

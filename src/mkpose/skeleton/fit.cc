@@ -62,6 +62,9 @@ void FitOptions::Register(OptionRegistry* r, const std::string& p) {
   r->Add(p + "surface_rule", &surface_rule,
          "beyond eq. (1): the capsule an outside blob point pulls: axis (nearest axis) "
          "or surface (nearest surface)");
+  r->Add(p + "surface_labels", &surface_labels,
+         "beyond eq. (1): a surface sample the MVS labelled pulls its label's capsule "
+         "(with surface_weight > 0 and the MVS on)");
   r->Add(p + "landmark_loss_m", &landmark_loss_m,
          "beyond eq. (1): Cauchy loss scale of the landmark residuals, m (0 = paper: "
          "squares)");
@@ -100,8 +103,10 @@ std::vector<double> FitResiduals(const BodyDimensions& dims,
                                  const LandmarkTargets& targets,
                                  const FitOptions& options, const PostureParams& start,
                                  const PostureParams& q,
-                                 const std::vector<Eigen::Vector3f>* surface) {
-  internal::PostureCost cost(dims, pairs, targets, options, start, surface);
+                                 const std::vector<Eigen::Vector3f>* surface,
+                                 const std::vector<int>* surface_labels) {
+  internal::PostureCost cost(dims, pairs, targets, options, start, surface,
+                             surface_labels);
   std::vector<double> r(cost.num_residuals());
   cost(q.data(), r.data());
   return r;
@@ -111,11 +116,13 @@ FitSummary FitPosture(const BodyDimensions& dims,
                       const std::vector<std::pair<int, int>>& pairs,
                       const LandmarkTargets& targets, const FitOptions& options,
                       PostureParams* q, LengthScales* scales,
-                      const std::vector<Eigen::Vector3f>* surface) {
+                      const std::vector<Eigen::Vector3f>* surface,
+                      const std::vector<int>* surface_labels) {
   std::string why;
   if (!options.Check(&why)) throw OptionError("fit: " + why);
   FitSummary out;
-  auto* functor = new internal::PostureCost(dims, pairs, targets, options, *q, surface);
+  auto* functor = new internal::PostureCost(dims, pairs, targets, options, *q, surface,
+                                            surface_labels);
   out.num_landmarks = static_cast<int>(functor->active.size());
   out.num_pairs = static_cast<int>(pairs.size());
   const int num_residuals = functor->num_residuals();

@@ -78,6 +78,18 @@ struct FitOptions {
   // p90 83 -> 60 mm, better on 38 seeds, worse on 2; hand_on_hip (seeds
   // 1-24) 58 -> 55 mm, but the resting arm's elbow p90 66 -> 103 mm.
   std::string surface_rule = "axis";
+  // Beyond eq. (1) and sec. 2.1 (whose labels trim the graph only): with the
+  // surface term on and the MVS running, a sample the MVS labelled with one
+  // of the blob's own segments pulls that segment's capsule onto it unless
+  // it lies inside it, whatever other capsule contains it (a left forearm
+  // point inside the right upper arm's capsule still pulls the left
+  // forearm); unlabelled samples follow surface_rule. Synthetic arms_cross,
+  // 3 s, surface_weight 2 with the "surface" rule and
+  // mvs.refine.contact_fraction 0.08 (README, "The setting to use for the
+  // posture"): all-joint truth p90 101 -> 72 mm on seeds 1-48 (better on 22,
+  // worse on 8), 105 -> 81 mm on seeds 49-72, both elbows' p90 better
+  // (p < 0.02), the edge figures the same.
+  bool surface_labels = false;
   // Beyond eq. (1): a Cauchy loss on each landmark's residual, with this
   // scale (m): a landmark this far off costs log 2 times its square, one
   // 0.35 m off (a head extremum on the chest) about a fifth of its square, and
@@ -123,12 +135,15 @@ const char* TerminationName(FitSummary::Termination t);
 // Fits `q` in place, starting from its value. With `scales` (the T-pose
 // initialisation), the length scales are fitted too, starting from their value.
 // `surface` (the blob's points) feeds FitOptions::surface_weight's term;
-// without it, or at weight 0, that term is absent.
+// without it, or at weight 0, that term is absent. `surface_labels` (one per
+// surface point, LabelOf() values; std::invalid_argument otherwise): the
+// labels FitOptions::surface_labels uses when on.
 FitSummary FitPosture(const BodyDimensions& dims,
                       const std::vector<std::pair<int, int>>& pairs,
                       const LandmarkTargets& targets, const FitOptions& options,
                       PostureParams* q, LengthScales* scales = nullptr,
-                      const std::vector<Eigen::Vector3f>* surface = nullptr);
+                      const std::vector<Eigen::Vector3f>* surface = nullptr,
+                      const std::vector<int>* surface_labels = nullptr);
 
 // The residuals of the fit at q (double), for tests and diagnostics: 3 per
 // valid landmark, one per pair, then the temporal term against `start`, the
@@ -139,6 +154,7 @@ std::vector<double> FitResiduals(const BodyDimensions& dims,
                                  const LandmarkTargets& targets,
                                  const FitOptions& options, const PostureParams& start,
                                  const PostureParams& q,
-                                 const std::vector<Eigen::Vector3f>* surface = nullptr);
+                                 const std::vector<Eigen::Vector3f>* surface = nullptr,
+                                 const std::vector<int>* surface_labels = nullptr);
 
 }  // namespace mkpose

@@ -8,9 +8,12 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 #include <type_traits>
 #include <vector>
 
+#include "mkpose/geometry/body.h"
 #include "mkpose/skeleton/fit.h"
 #include "mkpose/skeleton/kinematics_impl.h"
 
@@ -47,15 +50,30 @@ struct PostureCost {
   PostureCost(const BodyDimensions& dims, const std::vector<std::pair<int, int>>& pairs,
               const LandmarkTargets& targets, const FitOptions& options,
               const PostureParams& start,
-              const std::vector<Eigen::Vector3f>* blob = nullptr)
+              const std::vector<Eigen::Vector3f>* blob = nullptr,
+              const std::vector<int>* blob_labels = nullptr)
       : dims(dims), pairs(pairs), targets(targets), options(options), start(start) {
     for (int l = 0; l < kNumModelLandmarks; ++l)
       if (targets.valid[l]) active.push_back(l);
     if (options.surface_weight > 0 && blob != nullptr && !blob->empty()) {
       const size_t n = blob->size();
       const size_t m = std::min<size_t>(n, static_cast<size_t>(options.surface_samples));
+      if (blob_labels != nullptr && blob_labels->size() != n)
+        throw std::invalid_argument("FitPosture: " + std::to_string(blob_labels->size()) +
+                                    " surface labels for " + std::to_string(n) +
+                                    " points");
+      const bool labelled = blob_labels != nullptr && options.surface_labels;
       surface.reserve(m);
-      for (size_t k = 0; k < m; ++k) surface.push_back((*blob)[k * n / m].cast<double>());
+      for (size_t k = 0; k < m; ++k) {
+        surface.push_back((*blob)[k * n / m].cast<double>());
+        int c = -1;
+        if (labelled) {
+          const int l = (*blob_labels)[k * n / m];
+          // The blob's own subject (0), segment l: capsule l - 1.
+          if (SubjectOfLabel(l) == 0 && l >= 1 && l <= kNumSegments) c = l - 1;
+        }
+        surface_capsule.push_back(c);
+      }
     }
   }
   int num_residuals() const {
@@ -141,7 +159,20 @@ struct PostureCost {
       }
       const double w =
           options.surface_weight / std::sqrt(static_cast<double>(surface.size()));
-      for (const Eigen::Vector3d& p : surface) {
+      for (size_t si = 0; si < surface.size(); ++si) {
+        const Eigen::Vector3d& p = surface[si];
+        const int own = surface_capsule[si];
+        if (own >= 0) {
+          // FitOptions::surface_labels: a labelled sample pulls its label's
+          // capsule, unless inside it, whatever other capsule contains it.
+          const double axis = PointSegmentDistance(p, a0[own], b0[own]);
+          residual[k++] = axis <= dims.radius[own + 1]
+                              ? T(0)
+                              : T(w) * (PointSegmentDistanceT(V3<T>(p.cast<T>()),
+                                                              pose.a[own], pose.b[own]) -
+                                        T(dims.radius[own + 1]));
+          continue;
+        }
         bool inside = false;
         double nearest_key = std::numeric_limits<double>::infinity();
         int nearest = 0;
@@ -168,6 +199,7 @@ struct PostureCost {
   PostureParams start;
   std::vector<int> active;
   std::vector<Eigen::Vector3d> surface;  // the surface term's blob samples
+  std::vector<int> surface_capsule;      // per sample: its label's capsule, or -1
   // Off: every pair's distance in Jets (the reference the tests compare with).
   bool prune_separated_pairs = true;
 };

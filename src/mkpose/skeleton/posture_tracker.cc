@@ -157,7 +157,8 @@ void PostureTracker::FillPosture(PostureEstimate* out) const {
 }
 
 PostureEstimate PostureTracker::Update(const std::vector<Eigen::Vector3f>& points,
-                                       const Graph& graph) {
+                                       const Graph& graph,
+                                       const std::vector<int>* labels) {
   PostureEstimate out;
   out.primary_vertex.fill(-1);
   out.secondary_vertex.fill(-1);
@@ -178,7 +179,7 @@ PostureEstimate PostureTracker::Update(const std::vector<Eigen::Vector3f>& point
   if (!initialised_) {
     if (!Initialise(points, g, agex, &out)) out.status = PostureStatus::kNotInitialised;
   } else {
-    Track(points, g, agex, &out);
+    Track(points, g, agex, labels, &out);
   }
   return out;
 }
@@ -297,7 +298,8 @@ bool PostureTracker::Initialise(const std::vector<Eigen::Vector3f>& points,
 }
 
 void PostureTracker::Track(const std::vector<Eigen::Vector3f>& points, const Graph& graph,
-                           const AgexResult& agex, PostureEstimate* out) {
+                           const AgexResult& agex, const std::vector<int>* labels,
+                           PostureEstimate* out) {
   Stopwatch watch;
   const ModelPose predicted = ForwardKinematics(dims_, q_);
   std::array<Eigen::Vector3f, kNumPrimary> predicted_primary;
@@ -377,7 +379,7 @@ void PostureTracker::Track(const std::vector<Eigen::Vector3f>& points, const Gra
   watch.Restart();
   PostureParams q = q_;
   out->fit = FitPosture(dims_, pairs_, Targets(points, primary, secondary), options_.fit,
-                        &q, nullptr, &points);
+                        &q, nullptr, &points, labels);
   out->fit_ms = watch.ElapsedMs();
   const double root_jump =
       std::hypot(q[kDofRootTx] - q_[kDofRootTx], q[kDofRootTx + 1] - q_[kDofRootTx + 1],

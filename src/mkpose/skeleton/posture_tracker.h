@@ -115,9 +115,12 @@ class PostureTracker {
  public:
   // Throws OptionError when the options fail Check().
   explicit PostureTracker(const PostureTrackerOptions& options = {});
-  // `graph` spans exactly `blob_points` (naive or refined). Deterministic.
+  // `graph` spans exactly `blob_points` (naive or refined). `labels` (optional,
+  // one per point, LabelOf() values, the blob's own subject 0): the MVS labels
+  // of the blob, which FitOptions::surface_labels lets choose the capsule each
+  // labelled sample of the surface term pulls. Deterministic.
   PostureEstimate Update(const std::vector<Eigen::Vector3f>& blob_points,
-                         const Graph& graph);
+                         const Graph& graph, const std::vector<int>* labels = nullptr);
   // Forget the subject: the next T-pose initialises again.
   void Reset();
   bool initialised() const { return initialised_; }
@@ -130,7 +133,8 @@ class PostureTracker {
   bool Initialise(const std::vector<Eigen::Vector3f>& points, const Graph& graph,
                   const AgexResult& agex, PostureEstimate* out);
   void Track(const std::vector<Eigen::Vector3f>& points, const Graph& graph,
-             const AgexResult& agex, PostureEstimate* out);
+             const AgexResult& agex, const std::vector<int>* labels,
+             PostureEstimate* out);
   void FillPosture(PostureEstimate* out) const;
 
   PostureTrackerOptions options_;
