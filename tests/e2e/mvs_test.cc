@@ -242,20 +242,19 @@ TEST(Mvs, RestingHandIsKeptOnEverySeedBeyondChance) {
 // changes nothing, to the byte.
 TEST(Mvs, SurfaceLabelsReachTheFitOnlyWithTheMvs) {
   const fs::path seq = SyntheticSequence("hand_on_hip", 2.0);
-  const std::vector<std::string> fit = {"posture.fit.surface_weight=2",
-                                        "posture.fit.surface_rule=surface"};
-  auto with = [&](std::vector<std::string> sets, const std::vector<std::string>& more) {
-    sets.insert(sets.end(), more.begin(), more.end());
-    return sets;
+  auto joints = [&](const std::string& name, bool mvs, bool labels) {
+    return ReadFile(
+        RunPipeline(
+            seq, name,
+            {"posture.fit.surface_weight=2", "posture.fit.surface_rule=surface",
+             std::string("mvs.enabled=") + (mvs ? "true" : "false"),
+             std::string("posture.fit.surface_labels=") + (labels ? "true" : "false")}) /
+        "joints.csv");
   };
-  const std::string on = "posture.fit.surface_labels=true", naive = "mvs.enabled=false";
-  EXPECT_NE(
-      ReadFile(RunPipeline(seq, "labels_fit_mvs", fit) / "joints.csv"),
-      ReadFile(RunPipeline(seq, "labels_fit_mvs_on", with(fit, {on})) / "joints.csv"));
-  EXPECT_EQ(
-      ReadFile(RunPipeline(seq, "labels_fit_naive", with(fit, {naive})) / "joints.csv"),
-      ReadFile(RunPipeline(seq, "labels_fit_naive_on", with(fit, {naive, on})) /
-               "joints.csv"));
+  EXPECT_NE(joints("labels_fit_mvs", true, false),
+            joints("labels_fit_mvs_on", true, true));
+  EXPECT_EQ(joints("labels_fit_naive", false, false),
+            joints("labels_fit_naive_on", false, true));
 }
 
 // summary.json splits the invalid edges by the contact they cross: the

@@ -460,13 +460,20 @@ TEST(Fit, SurfaceAndLossTermsHaveExactDerivatives) {
 // "axis" pulls the forearm onto it (into the chest, where a crossed forearm
 // then takes the chest's labels); "surface" pulls the chest, whose surface it
 // is. The residual is the pulled capsule's gap either way.
+// Facing +x (left is +y), the left upper arm down and turned in, the forearm
+// up across the chest.
+PostureParams LeftForearmOnTheChest() {
+  PostureParams q = RestPosture({0, 0, 0.98}, 0);
+  q[kDofLShoulder + 0] = -1.0;
+  q[kDofLShoulder + 1] = 0.4;
+  q[kDofLShoulder + 2] = -1.2;
+  q[kDofLElbow] = -2.0;
+  return q;
+}
+
 TEST(Fit, SurfaceRuleChoosesTheCapsuleAnOutsidePointPulls) {
   const BodyDimensions d = Dims();
-  PostureParams q = RestPosture({0, 0, 0.98}, 0);  // faces +x, left is +y
-  q[kDofLShoulder + 0] = -1.0;                     // upper arm down,
-  q[kDofLShoulder + 1] = 0.4;
-  q[kDofLShoulder + 2] = -1.2;  // turned in,
-  q[kDofLElbow] = -2.0;         // forearm up across the chest
+  const PostureParams q = LeftForearmOnTheChest();
   const ModelPose pose = ForwardKinematics(d, q);
   const Capsule& fa = pose.capsules[kLForearm - 1];
   const Capsule& torso = pose.capsules[kTorso - 1];
@@ -515,11 +522,7 @@ TEST(Fit, SurfaceRuleChoosesTheCapsuleAnOutsidePointPulls) {
 // or unlabelled, it costs nothing; a label of another subject is no label.
 TEST(Fit, SurfaceLabelsLetALabelledPointPullItsOwnCapsule) {
   const BodyDimensions d = Dims();
-  PostureParams q = RestPosture({0, 0, 0.98}, 0);
-  q[kDofLShoulder + 0] = -1.0;
-  q[kDofLShoulder + 1] = 0.4;
-  q[kDofLShoulder + 2] = -1.2;
-  q[kDofLElbow] = -2.0;  // the left forearm up across the chest
+  const PostureParams q = LeftForearmOnTheChest();
   const ModelPose pose = ForwardKinematics(d, q);
   const Capsule& fa = pose.capsules[kLForearm - 1];
   const Capsule& torso = pose.capsules[kTorso - 1];

@@ -161,32 +161,29 @@ struct PostureCost {
           options.surface_weight / std::sqrt(static_cast<double>(surface.size()));
       for (size_t si = 0; si < surface.size(); ++si) {
         const Eigen::Vector3d& p = surface[si];
-        const int own = surface_capsule[si];
-        if (own >= 0) {
-          // FitOptions::surface_labels: a labelled sample pulls its label's
-          // capsule, unless inside it, whatever other capsule contains it.
-          const double axis = PointSegmentDistance(p, a0[own], b0[own]);
-          residual[k++] = axis <= dims.radius[own + 1]
-                              ? T(0)
-                              : T(w) * (PointSegmentDistanceT(V3<T>(p.cast<T>()),
-                                                              pose.a[own], pose.b[own]) -
-                                        T(dims.radius[own + 1]));
-          continue;
-        }
+        // The capsule the sample pulls, and whether it costs nothing.
+        int pulled = surface_capsule[si];
         bool inside = false;
-        double nearest_key = std::numeric_limits<double>::infinity();
-        int nearest = 0;
-        for (int c = 0; c < kNumSegments; ++c) {
-          const double axis = PointSegmentDistance(p, a0[c], b0[c]);
-          inside |= axis <= dims.radius[c + 1];
-          const double key = by_surface ? axis - dims.radius[c + 1] : axis;
-          if (key < nearest_key) nearest_key = key, nearest = c;
+        if (pulled >= 0) {
+          // FitOptions::surface_labels: its label's capsule, unless inside
+          // that one, whatever other capsule contains it.
+          inside =
+              PointSegmentDistance(p, a0[pulled], b0[pulled]) <= dims.radius[pulled + 1];
+        } else {
+          pulled = 0;
+          double nearest_key = std::numeric_limits<double>::infinity();
+          for (int c = 0; c < kNumSegments; ++c) {
+            const double axis = PointSegmentDistance(p, a0[c], b0[c]);
+            inside |= axis <= dims.radius[c + 1];
+            const double key = by_surface ? axis - dims.radius[c + 1] : axis;
+            if (key < nearest_key) nearest_key = key, pulled = c;
+          }
         }
         residual[k++] =
             inside ? T(0)
-                   : T(w) * (PointSegmentDistanceT(V3<T>(p.cast<T>()), pose.a[nearest],
-                                                   pose.b[nearest]) -
-                             T(dims.radius[nearest + 1]));
+                   : T(w) * (PointSegmentDistanceT(V3<T>(p.cast<T>()), pose.a[pulled],
+                                                   pose.b[pulled]) -
+                             T(dims.radius[pulled + 1]));
       }
     }
     return true;
