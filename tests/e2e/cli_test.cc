@@ -1,6 +1,7 @@
 // The mkpose command's run path as a user meets it: errors name the file or
 // option, exit 1, and leave no results folder behind.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <fstream>
 
@@ -70,6 +71,31 @@ TEST(RunCli, RefusesToOverwriteWithoutAsking) {
   EXPECT_EQ(RunMkpose("run " + seq.string() + " --out " + out.string() + " --quiet", &text), 1);
   EXPECT_NE(text.find("not empty"), std::string::npos) << text;
   EXPECT_TRUE(fs::exists(out / "keep.txt"));
+}
+
+// A disk that refuses the views/ dump (a 100 kB file size limit with SIGXFSZ
+// ignored, so write(2) fails as on a full disk; the tables stay under it):
+// the run exits 1 naming the file and leaves no results folder, where it used
+// to finish with truncated edge lists and no images.
+TEST(RunCli, AFileTheDiskRefusesIsAnErrorNamingIt) {
+  const fs::path seq = SyntheticSequence("tpose", 1.0);
+  const fs::path out = Scratch("file_size_limit");
+  const std::string cmd = "bash -c \"trap '' XFSZ; ulimit -f 100; exec " +
+                          std::string(MKPOSE_BINARY) + " run " + seq.string() +
+                          " --out " + out.string() + " --quiet --threads 1\" 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string text;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof(buf), pipe)) > 0) text.append(buf, n);
+  const int status = pclose(pipe);
+  ASSERT_TRUE(WIFEXITED(status)) << text;
+  EXPECT_EQ(WEXITSTATUS(status), 1) << text;
+  EXPECT_NE(text.find("/views/"), std::string::npos) << text;
+  EXPECT_NE(text.find("could not be written"), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_FALSE(fs::exists(out.string() + ".partial"));
 }
 
 TEST(RunCli, WritesACompleteResultsFolder) {

@@ -8,6 +8,7 @@
 #include "mkpose/eval/report.h"
 #include "mkpose/geodesic/landmarks.h"
 #include "mkpose/util/error.h"
+#include "mkpose/util/file.h"
 
 namespace mkpose {
 
@@ -36,18 +37,6 @@ std::string F6(double v) {
   return buf;
 }
 std::string I(int64_t v) { return v < 0 ? "" : std::to_string(v); }
-
-std::ofstream OpenOut(const fs::path& file) {
-  std::ofstream out(file, std::ios::binary);
-  if (!out) throw InputError(file, "cannot be created");
-  return out;
-}
-
-void WriteText(const fs::path& file, const std::string& text) {
-  std::ofstream out = OpenOut(file);
-  out << text;
-  if (!out) throw InputError(file, "could not be written");
-}
 
 Json StatsJson(const StreamingStats& s) {
   Json j = Json::Object();
@@ -325,8 +314,11 @@ void ResultsWriter::Add(const FrameRecord& r) {
     }
   }
   if (any_posture) ++with_posture_;
-  if (!frames_) throw InputError(partial_ / "frames.csv", "could not be written");
-  if (!landmarks_) throw InputError(partial_ / "landmarks.csv", "could not be written");
+  CheckWritten(frames_, partial_ / "frames.csv");
+  CheckWritten(landmarks_, partial_ / "landmarks.csv");
+  CheckWritten(graph_, partial_ / "graph.csv");
+  CheckWritten(labels_, partial_ / "labels.csv");
+  CheckWritten(segments_, partial_ / "segments.csv");
 }
 
 std::string ResultsWriter::ConfigYaml() const {
@@ -736,13 +728,11 @@ void ResultsWriter::WriteSegmentRows(int64_t frame_set, const SubjectRecord& s) 
 }
 
 std::string ResultsWriter::Finish(double wall_seconds) {
-  frames_.close();
-  if (graph_.is_open()) graph_.close();
-  if (labels_.is_open()) labels_.close();
-  if (segments_.is_open()) segments_.close();
-  if (!segments_) throw InputError(partial_ / "segments.csv", "could not be written");
-  landmarks_.close();
-  if (!landmarks_) throw InputError(partial_ / "landmarks.csv", "could not be written");
+  CloseChecked(frames_, partial_ / "frames.csv");
+  CloseChecked(graph_, partial_ / "graph.csv");
+  CloseChecked(labels_, partial_ / "labels.csv");
+  CloseChecked(segments_, partial_ / "segments.csv");
+  CloseChecked(landmarks_, partial_ / "landmarks.csv");
   WriteText(partial_ / "joints.csv", JointsCsv());
   WriteText(partial_ / "latency.csv", LatencyCsv());
   WriteText(partial_ / "report.md", ReportMd(wall_seconds));

@@ -3,7 +3,9 @@
 // latency.csv, summary.json and report.md at the end from streaming
 // statistics, so memory does not grow with the sequence. Everything goes to
 // DIR.partial/, renamed to DIR/ by Finish(); a writer destroyed without
-// Finish() removes the partial folder.
+// Finish() removes the partial folder. A file the disk refuses (full, or over
+// a file size limit) throws InputError naming it: from the Add() whose rows
+// failed, or from Finish() when the last buffered rows fail to flush.
 #pragma once
 
 #include <filesystem>

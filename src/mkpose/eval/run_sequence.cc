@@ -19,6 +19,7 @@
 #include "mkpose/io/vicon.h"
 #include "mkpose/util/check.h"
 #include "mkpose/util/error.h"
+#include "mkpose/util/file.h"
 #include "mkpose/util/log.h"
 #include "mkpose/util/timer.h"
 
@@ -62,9 +63,12 @@ void WriteViews(const fs::path& dir, const FrameOutput& out, const FrameSet* set
                 const std::vector<int>& subject_of, const SkeletonSample* vicon,
                 double time_s) {
   fs::create_directories(dir);
-  std::ofstream points(dir / "points.csv"), naive(dir / "naive_edges.csv"),
-      refined(dir / "refined_edges.csv"), skeleton(dir / "skeleton.csv"),
-      landmarks(dir / "landmarks.csv"), votes(dir / "votes.csv");
+  std::ofstream points = OpenOut(dir / "points.csv"),
+                naive = OpenOut(dir / "naive_edges.csv"),
+                refined = OpenOut(dir / "refined_edges.csv"),
+                skeleton = OpenOut(dir / "skeleton.csv"),
+                landmarks = OpenOut(dir / "landmarks.csv"),
+                votes = OpenOut(dir / "votes.csv");
   points << "subject,index,x,y,z,truth_label,mvs_label\n";
   naive << "subject,i,j,invalid\n";
   refined << "subject,i,j,invalid\n";
@@ -143,8 +147,10 @@ void WriteViews(const fs::path& dir, const FrameOutput& out, const FrameSet* set
       ImageU8 rgb = view.color.channels == 1 ? DemosaicGrbg(view.color) : view.color;
       cv::Mat m(rgb.height, rgb.width, CV_8UC3, rgb.data.data()), bgr;
       cv::cvtColor(m, bgr, cv::COLOR_RGB2BGR);
-      cv::imwrite((dir / ("color_k" + std::to_string(k) + ".png")).string(), bgr);
-      std::ofstream overlay(dir / ("overlay_k" + std::to_string(k) + ".csv"));
+      const fs::path png = dir / ("color_k" + std::to_string(k) + ".png");
+      if (!cv::imwrite(png.string(), bgr)) throw InputError(png, "could not be written");
+      const fs::path overlay_csv = dir / ("overlay_k" + std::to_string(k) + ".csv");
+      std::ofstream overlay = OpenOut(overlay_csv);
       overlay << "subject,joint,u,v,vicon_u,vicon_v\n";
       for (size_t s = 0; s < out.subjects.size(); ++s) {
         const SubjectOutput& so = out.subjects[s];
@@ -163,10 +169,17 @@ void WriteViews(const fs::path& dir, const FrameOutput& out, const FrameSet* set
           overlay << '\n';
         }
       }
+      CloseChecked(overlay, overlay_csv);
     }
   }
-  std::ofstream frame(dir / "frame.json");
-  frame << "{\"frame_set\": " << out.frame_set << ", \"time_s\": " << F6(time_s) << "}\n";
+  CloseChecked(points, dir / "points.csv");
+  CloseChecked(naive, dir / "naive_edges.csv");
+  CloseChecked(refined, dir / "refined_edges.csv");
+  CloseChecked(skeleton, dir / "skeleton.csv");
+  CloseChecked(landmarks, dir / "landmarks.csv");
+  CloseChecked(votes, dir / "votes.csv");
+  WriteText(dir / "frame.json", "{\"frame_set\": " + std::to_string(out.frame_set) +
+                                    ", \"time_s\": " + F6(time_s) + "}\n");
 }
 
 // Reads and prepares frame sets (decode, background, foreground; the voxel

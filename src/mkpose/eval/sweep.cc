@@ -23,6 +23,7 @@
 #include "mkpose/eval/results_io.h"
 #include "mkpose/util/check.h"
 #include "mkpose/util/error.h"
+#include "mkpose/util/file.h"
 #include "mkpose/util/log.h"
 
 extern char** environ;
@@ -299,15 +300,15 @@ void WriteOutputs(const fs::path& dir, const std::vector<GridAxis>& axes,
     }
   }
   result->best_text = s.str();
-  std::ofstream out(dir / "best.txt", std::ios::trunc);
-  out << result->best_text << '\n';
+  std::string text = result->best_text + '\n';
   if (result->best >= 0) {
     std::string line;
     for (const auto& kv : result->rows[static_cast<size_t>(result->best)].point.settings)
       line +=
           (line.empty() ? "--set " : " --set ") + ShellQuote(kv.first + "=" + kv.second);
-    out << line << '\n';
+    text += line + '\n';
   }
+  WriteText(dir / "best.txt", text);
 }
 
 // The point's results folders, one per sequence: `runs` is point-major

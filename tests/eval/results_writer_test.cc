@@ -1,0 +1,146 @@
+// The results writer when the disk refuses its rows: a file size limit
+// (RLIMIT_FSIZE, with SIGXFSZ ignored, so write(2) fails with EFBIG as on a
+// full disk) makes a chosen file fail, and the run must stop naming that file
+// and leave no results folder, never finish with a short table.
+#include "mkpose/eval/results_writer.h"
+
+#include <gtest/gtest.h>
+#include <sys/resource.h>
+
+#include <csignal>
+#include <filesystem>
+#include <string>
+
+#include "mkpose/util/error.h"
+#include "results_fixture.h"
+
+namespace mkpose::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Sets the soft file size limit for its lifetime (SIGXFSZ ignored meanwhile).
+class FileSizeLimit {
+ public:
+  explicit FileSizeLimit(rlim_t bytes) {
+    getrlimit(RLIMIT_FSIZE, &saved_);
+    old_handler_ = std::signal(SIGXFSZ, SIG_IGN);
+    rlimit limited = saved_;
+    limited.rlim_cur = bytes;
+    EXPECT_EQ(setrlimit(RLIMIT_FSIZE, &limited), 0);
+  }
+  ~FileSizeLimit() {
+    setrlimit(RLIMIT_FSIZE, &saved_);
+    std::signal(SIGXFSZ, old_handler_);
+  }
+
+ private:
+  rlimit saved_{};
+  void (*old_handler_)(int) = SIG_DFL;
+};
+
+ResultsHeader EightSubjects() {
+  ResultsHeader h;
+  h.sequence_path = "/data/sequences/crowd";
+  h.sequence_name = "crowd";
+  for (int s = 0; s < 8; ++s) h.subjects.push_back("Worker" + std::to_string(s + 1));
+  return h;
+}
+
+// One frame set of eight subjects with MVS labelling statistics scored
+// against the truth and nothing else: segments.csv gets fifteen rows per
+// subject, frames.csv and labels.csv one, graph.csv none.
+FrameRecord LabelsOnly(int frame_set) {
+  FrameRecord r;
+  r.frame_set = frame_set;
+  r.views = 4;
+  for (int s = 0; s < 8; ++s) {
+    SubjectRecord sr;
+    sr.subject = "Worker" + std::to_string(s + 1);
+    sr.subject_index = s;
+    sr.status = "tracked";
+    sr.label_points = 1000 + s;
+    sr.unambiguous = 610;
+    sr.tie = 130;
+    sr.fallback_3d = 100;
+    sr.unlabelled = 160 + s;
+    sr.vote_truth = {1000, 900, 50, 40, 5};
+    for (int k = 0; k < kNumSegments; ++k) {
+      sr.vote_segments.known[k] = sr.vote_segments.labelled[k] = 60 + k;
+      sr.vote_segments.correct[k] = 50 + k;
+      sr.vote_segments.offset_m[k] = 0.0123456 * (k + 1);
+    }
+    r.subjects.push_back(sr);
+  }
+  return r;
+}
+
+constexpr int kFrameSets = 200;
+
+// Writes kFrameSets frame sets to `dir`, counting in *added the frame sets
+// Add() took; returns the size of the folder's largest file other than
+// segments.csv, and segments.csv's in *segments.
+uintmax_t Write(const fs::path& dir, int* added, uintmax_t* segments) {
+  ResultsWriter writer(dir, EightSubjects());
+  for (*added = 0; *added < kFrameSets; ++*added) writer.Add(LabelsOnly(*added));
+  writer.Finish(1.0);
+  uintmax_t largest = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.path().filename() == "segments.csv")
+      *segments = e.file_size();
+    else
+      largest = std::max(largest, e.file_size());
+  }
+  return largest;
+}
+
+TEST(ResultsWriter, ARowFileTheDiskRefusesStopsTheRunNamingIt) {
+  const fs::path root = ScratchDir("results_writer_full");
+  int added = 0;
+  uintmax_t segments = 0;
+  const uintmax_t others = Write(root / "unlimited", &added, &segments);
+  // The limit lets every other file through whole, and not segments.csv.
+  ASSERT_GT(segments, 2 * others) << "segments.csv must outgrow the other files";
+  const uintmax_t limit = others + 1;
+
+  const fs::path dir = root / "limited";
+  std::string error;
+  {
+    FileSizeLimit cap(limit);
+    try {
+      uintmax_t unused = 0;
+      Write(dir, &added, &unused);
+    } catch (const InputError& e) {
+      error = e.what();
+    }
+  }
+  EXPECT_NE(error.find("segments.csv: could not be written"), std::string::npos) << error;
+  // At the row that failed, not after the whole sequence: about halfway.
+  EXPECT_LT(added, kFrameSets * 3 / 4);
+  EXPECT_FALSE(fs::exists(dir));
+  EXPECT_FALSE(fs::exists(dir.string() + ".partial"));
+}
+
+TEST(ResultsWriter, RowsLostOnTheLastFlushAreAnErrorToo) {
+  const fs::path root = ScratchDir("results_writer_flush");
+  const fs::path dir = root / "run";
+  std::string error;
+  {
+    ResultsWriter writer(dir, EightSubjects());
+    // The headers are still in the streams' buffers: with no byte allowed
+    // the first failure is the close that flushes frames.csv.
+    FileSizeLimit cap(0);
+    writer.Add(LabelsOnly(0));
+    try {
+      writer.Finish(1.0);
+    } catch (const InputError& e) {
+      error = e.what();
+    }
+  }
+  EXPECT_NE(error.find("frames.csv: could not be written"), std::string::npos) << error;
+  EXPECT_FALSE(fs::exists(dir));
+  EXPECT_FALSE(fs::exists(dir.string() + ".partial"));
+}
+
+}  // namespace
+}  // namespace mkpose::testing
