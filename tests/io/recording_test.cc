@@ -7,6 +7,7 @@
 
 #include "mkpose/geometry/body.h"
 #include "mkpose/io/kinect.h"
+#include "mkpose/io/vicon.h"
 #include "mkpose/util/error.h"
 #include "sequence_fixture.h"
 
@@ -150,6 +151,56 @@ TEST(FrameSetReader, GapAndEarlyEndLeaveAKinectOut) {
     }
   }
   EXPECT_FALSE(reader.Next(&set));
+}
+
+// FORMAT.md allows two equal host times in one Kinect ("INDEX order
+// stands"). Kinect 0's second depth frame at its first one's time falls in
+// the first set's window, so it makes a set of its own whose mean (its own
+// time) is earlier than the first set's mean; set times must still not
+// decrease, since the Vicon is sampled at them in order.
+TEST(FrameSetReader, EqualHostTimesInOneKinectKeepSetTimesInOrder) {
+  FixtureOptions o;
+  o.kinects = 3;
+  o.frames = 4;
+  o.truth = false;
+  const FixtureSequence seq = WriteFixtureSequence(FreshDir("fsr_equal_times"), o);
+  const fs::path dir = seq.dir / "kinect0", index = dir / "INDEX.txt";
+  std::vector<std::string> lines = ReadLines(index);
+  std::vector<size_t> depth_lines;
+  for (size_t i = 0; i < lines.size(); ++i)
+    if (lines[i][0] == 'd') depth_lines.push_back(i);
+  ASSERT_GE(depth_lines.size(), 2u);
+  FrameFileName first, second;
+  ASSERT_TRUE(ParseFrameFileName(lines[depth_lines[0]], &first));
+  ASSERT_TRUE(ParseFrameFileName(lines[depth_lines[1]], &second));
+  const std::string renamed =
+      FormatFrameFileName('d', first.host_time, second.dev_ts, "pgm");
+  fs::rename(dir / lines[depth_lines[1]], dir / renamed);
+  // Listed right after the first frame, its time's place in capture order.
+  lines.erase(lines.begin() + static_cast<std::ptrdiff_t>(depth_lines[1]));
+  lines.insert(lines.begin() + static_cast<std::ptrdiff_t>(depth_lines[0]) + 1, renamed);
+  WriteLines(index, lines);
+
+  FrameSetReader reader(seq.dir, seq.info, FrameSetReaderOptions());
+  SkeletonReader vicon(seq.dir / "vicon" / "skeleton.csv", seq.info.subjects, seq.vicon);
+  FrameSet set;
+  std::vector<double> times;
+  int kinect0_frames = 0;
+  while (reader.Next(&set)) {
+    if (!times.empty()) {
+      EXPECT_GE(set.host_time, times.back()) << "set " << set.index;
+    }
+    times.push_back(set.host_time);
+    EXPECT_NO_THROW(vicon.Sample(set.host_time)) << "set " << set.index;
+    kinect0_frames += set.views[0].has_depth;
+  }
+  EXPECT_EQ(kinect0_frames, o.frames);  // every frame still read, once
+  // The lone second frame takes the first set's time, not its own earlier one.
+  ASSERT_GE(times.size(), 2u);
+  const double first_mean =
+      (seq.depth_times[0][0] + seq.depth_times[1][0] + seq.depth_times[2][0]) / 3;
+  EXPECT_NEAR(times[0], first_mean, 1e-6);
+  EXPECT_NEAR(times[1], first_mean, 1e-6);
 }
 
 TEST(FrameSetReader, DeviceClockWrapsInsideARecording) {

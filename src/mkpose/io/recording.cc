@@ -245,6 +245,7 @@ struct FrameSetReader::Impl {
   FrameSetReaderOptions options;
   std::vector<Stream> streams;
   int next_index = 0;
+  double last_time = -std::numeric_limits<double>::infinity();  // the last set's
 
   void ReadView(Stream& s, const Entry& d, KinectFrame* view) {
     view->has_depth = true;
@@ -338,7 +339,13 @@ bool FrameSetReader::Next(FrameSet* set) {
     hi = std::max(hi, d.host_time);
     ++count;
   }
-  set->host_time = sum / count;
+  // The mean of its depth frames, but never before the previous set's time: a
+  // Kinect's next frame inside a set's window (two equal host times, which
+  // FORMAT.md allows, or a jittered frame) makes a set of its own whose mean
+  // can be earlier than the window's, and the Vicon and truth are sampled in
+  // time order.
+  set->host_time = std::max(sum / count, m.last_time);
+  m.last_time = set->host_time;
   set->time_spread_s = hi - lo;
   return true;
 }

@@ -65,7 +65,7 @@ struct KinectFrame {
 
 struct FrameSet {
   int index = 0;
-  double host_time = 0;            // see FrameSetReader
+  double host_time = 0;            // see FrameSetReader; never decreases
   double time_spread_s = 0;        // max - min host time of the set's depth frames
   std::vector<KinectFrame> views;  // one per Kinect, in Kinect order
 };
