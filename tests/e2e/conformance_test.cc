@@ -10,6 +10,7 @@
 #include <ostream>
 #include <string>
 
+#include "mkpose/eval/json.h"
 #include "sequences.h"
 
 namespace mkpose::testing {
@@ -21,6 +22,11 @@ struct Variant {
   const char* name;
   const char* writer_args;
   bool truth;
+  // The writer's Vicon starts 0.2 s after the person appears and ends 0.6 s
+  // early (--vicon-span partial), or leaves a fifth of its cells empty
+  // (--drop 0.2): summary.json counts what it did not evaluate.
+  bool vicon_partial = false;
+  bool vicon_gaps = false;
 };
 void PrintTo(const Variant& v, std::ostream* os) { *os << v.name; }
 
@@ -84,6 +90,20 @@ TEST_P(Conformance, InfoAndRunReadTheSequence) {
     ++checked;
   }
   EXPECT_EQ(checked, 5) << v.name;
+
+  const Json missing = ReadJsonFile(out / "summary.json")["vicon_not_evaluated"];
+  const double frame_sets = missing["frame_sets"].AsNumber(),
+               samples = missing["joint_samples"].AsNumber();
+  if (v.vicon_partial) {
+    EXPECT_GE(frame_sets, 10) << v.name;  // 0.8 s of the 1.4 s at 30 Hz, less start-up
+  } else {
+    EXPECT_EQ(frame_sets, 0) << v.name;
+  }
+  if (v.vicon_partial || v.vicon_gaps) {
+    EXPECT_GT(samples, 0) << v.name;
+  } else {
+    EXPECT_EQ(samples, 0) << v.name;
+  }
   fs::remove_all(out);
 }
 
@@ -99,7 +119,7 @@ INSTANTIATE_TEST_SUITE_P(
                 "--quoted --shuffle --yaml-crlf --crlf --blank-tail 3 --decimals 9 "
                 "--names-short --shuffle-cols --other-subject --drop 0.2 --accel "
                 "--extra-folder --truth",
-                true},
+                true, false, true},
         // Packed depth, RGB colour, single-quoted strings and block lists,
         // dropped depth and colour frames, device clocks that wrap, the 8
         // invalid right columns, equal host times (across Kinects, colour and
@@ -108,7 +128,7 @@ INSTANTIATE_TEST_SUITE_P(
         Variant{"packed_rgb_times",
                 "--depth raw11_packed --color rgb24 --squote --block-lists --gaps --wrap "
                 "--invalid-cols --equal-times --vicon-span partial",
-                false},
+                false, true, false},
         // Foreground-only: PCL binary_compressed PCDs with padding fields and
         // a uint8 view, empty clouds before the person appears.
         Variant{"foreground_u1",

@@ -7,10 +7,14 @@
 #include <gtest/gtest.h>
 #include <sys/resource.h>
 
+#include <cmath>
 #include <csignal>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 
+#include "mkpose/eval/json.h"
 #include "mkpose/util/error.h"
 #include "results_fixture.h"
 
@@ -73,6 +77,12 @@ FrameRecord LabelsOnly(int frame_set) {
     r.subjects.push_back(sr);
   }
   return r;
+}
+
+std::string ReadFileText(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in),
+                     std::istreambuf_iterator<char>());
 }
 
 constexpr int kFrameSets = 200;
@@ -140,6 +150,46 @@ TEST(ResultsWriter, RowsLostOnTheLastFlushAreAnErrorToo) {
   EXPECT_NE(error.find("frames.csv: could not be written"), std::string::npos) << error;
   EXPECT_FALSE(fs::exists(dir));
   EXPECT_FALSE(fs::exists(dir.string() + ".partial"));
+}
+
+// FORMAT.md: "The Vicon need not cover every frame set: one outside its
+// span, or whose joint is missing, is not evaluated for that joint, and is
+// counted." Four frame sets: one evaluated whole, one missing two joints, one
+// outside the span (no joint), one without a posture (not counted).
+TEST(ResultsWriter, CountsWhatTheViconDidNotEvaluate) {
+  const fs::path dir = ScratchDir("results_writer_vicon") / "run";
+  ResultsHeader h;
+  h.sequence_name = "partial_vicon";
+  h.subjects = {"Worker1"};
+  h.mvs_enabled = false;
+  {
+    ResultsWriter writer(dir, h);
+    for (int f = 0; f < 4; ++f) {
+      FrameRecord r;
+      r.frame_set = f;
+      SubjectRecord s;
+      s.subject = "Worker1";
+      s.subject_index = 0;
+      s.status = f == 3 ? "lost" : "tracked";
+      s.counted = f != 3;
+      if (f < 2) s.error_vicon_m.fill(0.05);
+      if (f == 1) s.error_vicon_m[kJLHand] = s.error_vicon_m[kJRFoot] = NAN;
+      r.subjects.push_back(s);
+      writer.Add(r);
+    }
+    writer.Finish(1.0);
+  }
+  const Json summary = ReadJsonFile(dir / "summary.json");
+  EXPECT_EQ(summary["vicon_not_evaluated"]["frame_sets"].AsNumber(), 1);
+  EXPECT_EQ(summary["vicon_not_evaluated"]["joint_samples"].AsNumber(), 2 + kNumJoints);
+  EXPECT_EQ(
+      summary["subjects"]["Worker1"]["vicon_not_evaluated_joint_samples"].AsNumber(),
+      2 + kNumJoints);
+  EXPECT_EQ(summary["error_vicon_m"]["n"].AsNumber(), 2 * kNumJoints - 2);
+  EXPECT_NE(ReadFileText(dir / "report.md")
+                .find("Not evaluated against the Vicon (outside its span, or the joint "
+                      "missing): 1 of the frame sets with a posture, 22 joint samples."),
+            std::string::npos);
 }
 
 }  // namespace

@@ -188,7 +188,7 @@ void ResultsWriter::Add(const FrameRecord& r) {
   for (int s = 0; s < kNumStages; ++s) timing << ',' << F6(r.stage_ms[s]);
   timing << ',' << F6(r.total_ms) << '\n';
 
-  bool any_posture = false;
+  bool any_posture = false, any_vicon = false;
   if (r.subjects.empty()) {
     ++no_human_;
     frames_ << common.str() << ",,,no_human,,,";
@@ -214,6 +214,10 @@ void ResultsWriter::Add(const FrameRecord& r) {
           st.joints[j].vicon.Add(s.error_vicon_m[j]);
           st.all.vicon.Add(s.error_vicon_m[j]);
           overall_.vicon.Add(s.error_vicon_m[j]);
+          any_vicon = true;
+        } else {
+          ++st.vicon_not_evaluated;  // FORMAT.md: not evaluated, and counted
+          ++vicon_not_evaluated_;
         }
         if (std::isfinite(s.error_truth_m[j])) {
           st.joints[j].truth.Add(s.error_truth_m[j]);
@@ -314,6 +318,7 @@ void ResultsWriter::Add(const FrameRecord& r) {
     }
   }
   if (any_posture) ++with_posture_;
+  if (any_posture && !any_vicon) ++frame_sets_without_vicon_;
   CheckWritten(frames_, partial_ / "frames.csv");
   CheckWritten(landmarks_, partial_ / "landmarks.csv");
   CheckWritten(graph_, partial_ / "graph.csv");
@@ -438,6 +443,14 @@ std::string ResultsWriter::SummaryJson(double wall_seconds) const {
   j.Set("frame_sets_lost", lost_);
   if (header_.kind == "foreground") j.Set("foreground_points_dropped", dropped_points_);
   j.Set("error_vicon_m", header_.has_vicon ? StatsJson(overall_.vicon) : Json());
+  if (header_.has_vicon) {
+    Json missing = Json::Object();
+    missing.Set("frame_sets", frame_sets_without_vicon_);
+    missing.Set("joint_samples", vicon_not_evaluated_);
+    j.Set("vicon_not_evaluated", missing);
+  } else {
+    j.Set("vicon_not_evaluated", Json());
+  }
   j.Set("error_truth_m", header_.has_truth ? StatsJson(overall_.truth) : Json());
   Json per_joint = Json::Object();
   // Per joint over all subjects (the paper's Fig. 3 has one subject).
@@ -455,6 +468,8 @@ std::string ResultsWriter::SummaryJson(double wall_seconds) const {
     sj.Set("error_vicon_m", StatsJson(st.all.vicon));
     sj.Set("error_truth_m", header_.has_truth ? StatsJson(st.all.truth) : Json());
     sj.Set("frame_sets_with_posture", st.frame_sets_with_posture);
+    sj.Set("vicon_not_evaluated_joint_samples",
+           header_.has_vicon ? Json(st.vicon_not_evaluated) : Json());
     subjects.Set(name, sj);
   }
   j.Set("subjects", subjects);
@@ -576,6 +591,10 @@ std::string ResultsWriter::ReportMd(double wall_seconds) const {
     << " frame sets, " << with_posture_ << " with a posture; " << initialisation_
     << " initialisation, " << not_initialised_ << " not initialised, " << no_human_
     << " without a human, " << fit_failed_ << " failed fits, " << lost_ << " lost.\n\n";
+  if (header_.has_vicon && vicon_not_evaluated_ > 0)
+    s << "Not evaluated against the Vicon (outside its span, or the joint missing): "
+      << frame_sets_without_vicon_ << " of the frame sets with a posture, "
+      << vicon_not_evaluated_ << " joint samples.\n\n";
   s << "## Headline, beside the paper (sec. 3)\n\n| figure | mkpose | paper |\n|---|---|---|\n";
   std::snprintf(line, sizeof(line), "| median joint error vs Vicon (m) | %.3f +- %.3f | %.3f +- %.3f |\n",
                 overall_.vicon.Quantile(0.5), overall_.vicon.std(), kPaperMedianErrorM,

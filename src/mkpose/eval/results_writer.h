@@ -59,6 +59,8 @@ class ResultsWriter {
     std::array<JointStats, kNumJoints> joints;
     JointStats all;
     int64_t frame_sets_with_posture = 0;
+    int64_t vicon_not_evaluated =
+        0;  // joint samples of its postures without a Vicon value
   };
   SubjectStats& Subject(const std::string& name);
   // segments.csv's rows of one scored subject record (segments.csv is open
@@ -84,6 +86,10 @@ class ResultsWriter {
   static std::array<StreamingStats, kNumStages> MakeStageStats();
   int64_t frame_sets_ = 0, with_posture_ = 0, no_human_ = 0, not_initialised_ = 0,
           initialisation_ = 0, fit_failed_ = 0, lost_ = 0;
+  // FORMAT.md: a frame set outside the Vicon's span, or a joint it misses, is
+  // not evaluated and is counted: the frame sets with a posture and no Vicon
+  // value at all, and the joint samples without one.
+  int64_t frame_sets_without_vicon_ = 0, vicon_not_evaluated_ = 0;
   // Graph and label sums over subject rows.
   int64_t graph_rows_ = 0, naive_sum_ = 0, refined_sum_ = 0, invalid_naive_sum_ = 0,
           invalid_refined_sum_ = 0, valid_naive_sum_ = 0, valid_refined_sum_ = 0,
