@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "mkpose/eval/json.h"
-#include "mkpose/eval/records.h"
+#include "mkpose/pipeline/records.h"
 #include "mkpose/util/stats.h"
 
 namespace mkpose {

@@ -11,11 +11,11 @@
 #include <string>
 #include <vector>
 
-#include "mkpose/eval/records.h"
 #include "mkpose/geometry/distance.h"
 #include "mkpose/io/pcd.h"
 #include "mkpose/io/recording.h"
 #include "mkpose/io/sequence.h"
+#include "mkpose/pipeline/records.h"
 #include "mkpose/skeleton/posture_tracker.h"
 #include "mkpose/util/options.h"
 

@@ -1,6 +1,8 @@
 // What the evaluation keeps of one frame set: the per-frame-set record that
 // frames.csv, graph.csv and labels.csv print a row of, independent of the
-// pipeline's own types (docs/RESULTS.md).
+// pipeline's own types (docs/RESULTS.md). It lives here, below eval, because
+// the processor fills its scores against the truth (LabelTruth, SegmentTruth,
+// VoteTruth) directly; it depends on geometry only.
 #pragma once
 
 #include <array>
@@ -96,11 +98,11 @@ struct SubjectRecord {
   std::string subject;     // Vicon subject name, or "track<id>"
   int subject_index = -1;  // index in the sequence's subjects, -1 unmatched
   int track = -1;
-  std::string status;      // docs/RESULTS.md: not_initialised, initialised, tracked, ...
+  std::string status;  // docs/RESULTS.md: not_initialised, initialised, tracked, ...
   int blob_points = 0;
   int fit_iterations = 0;
   double fit_cost = std::numeric_limits<double>::quiet_NaN();
-  bool counted = false;    // errors enter joints.csv (posture present, not initialisation)
+  bool counted = false;  // errors enter joints.csv (posture present, not initialisation)
   std::array<double, kNumJoints> error_vicon_m;  // NaN: not evaluated
   std::array<double, kNumJoints> error_truth_m;
   // Graph statistics; -1 where not computed.
@@ -111,7 +113,8 @@ struct SubjectRecord {
   // The invalid edges by the contact they cross (geometry/body.h ContactIndex).
   ContactCounts invalid_naive_by_contact{}, invalid_refined_by_contact{};
   // MVS labelling statistics; -1 where not computed.
-  int64_t label_points = -1, unambiguous = -1, tie = -1, fallback_3d = -1, unlabelled = -1;
+  int64_t label_points = -1, unambiguous = -1, tie = -1, fallback_3d = -1,
+          unlabelled = -1;
   // The vote's labels against the truth labels, and per truth segment (all
   // zero without truth).
   LabelTruth vote_truth;
