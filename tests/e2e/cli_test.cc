@@ -73,16 +73,17 @@ TEST(RunCli, RefusesToOverwriteWithoutAsking) {
   EXPECT_TRUE(fs::exists(out / "keep.txt"));
 }
 
-// A disk that refuses the views/ dump (a 100 kB file size limit with SIGXFSZ
-// ignored, so write(2) fails as on a full disk; the tables stay under it):
-// the run exits 1 naming the file and leaves no results folder, where it used
-// to finish with truncated edge lists and no images.
+// A disk that refuses the views/ dump (a 100 kB file size limit, under which
+// the tables stay): the run exits 1 naming the file and leaves no results
+// folder, where it used to finish with truncated edge lists and no images.
+// mkpose ignores SIGXFSZ itself, so write(2) fails with EFBIG as on a full
+// disk instead of the kernel killing it and leaving DIR.partial/ behind.
 TEST(RunCli, AFileTheDiskRefusesIsAnErrorNamingIt) {
   const fs::path seq = SyntheticSequence("tpose", 1.0);
   const fs::path out = Scratch("file_size_limit");
-  const std::string cmd = "bash -c \"trap '' XFSZ; ulimit -f 100; exec " +
-                          std::string(MKPOSE_BINARY) + " run " + seq.string() +
-                          " --out " + out.string() + " --quiet --threads 1\" 2>&1";
+  const std::string cmd = "bash -c \"ulimit -f 100; exec " + std::string(MKPOSE_BINARY) +
+                          " run " + seq.string() + " --out " + out.string() +
+                          " --quiet --threads 1\" 2>&1";
   FILE* pipe = popen(cmd.c_str(), "r");
   ASSERT_NE(pipe, nullptr);
   std::string text;

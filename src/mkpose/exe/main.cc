@@ -1,4 +1,5 @@
 // mkpose: one binary, subcommands dispatched from a table.
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <exception>
@@ -34,6 +35,10 @@ void PrintUsage(FILE* out) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Over a file size limit (ulimit -f) the kernel would kill the process with
+  // SIGXFSZ, leaving DIR.partial/ behind; ignored, the write fails with EFBIG
+  // like one on a full disk, and the writers report it and clean up.
+  std::signal(SIGXFSZ, SIG_IGN);
   if (argc < 2) {
     PrintUsage(stderr);
     return 2;
