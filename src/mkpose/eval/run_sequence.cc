@@ -29,7 +29,9 @@ namespace fs = std::filesystem;
 
 void RunOptions::Register(OptionRegistry* r, const std::string& prefix) {
   r->Add(prefix + "view_frame_set", &view_frame_set,
-         "frame set dumped to views/ for the figures (-2 auto: middle of the sequence, -1 none)");
+         "frame set dumped to views/ for the figures: the first with a posture from this "
+         "one on "
+         "(-2 auto: from the middle of the sequence on, -1 none)");
   r->Add(prefix + "max_frame_sets", &max_frame_sets, "process at most this many frame sets (0 all)");
 }
 
