@@ -99,6 +99,50 @@ TEST(RunCli, AFileTheDiskRefusesIsAnErrorNamingIt) {
   EXPECT_FALSE(fs::exists(out.string() + ".partial"));
 }
 
+// --overwrite replaces a results folder and nothing else: not a folder of
+// the user's files, not the sequence, not a folder holding the sequence.
+TEST(RunCli, OverwriteReplacesOnlyAResultsFolder) {
+  const fs::path seq = SyntheticSequence("tpose", 1.0);
+  const std::string quick = " --quiet --threads 1 --set eval.max_frame_sets=3";
+  std::string text;
+
+  const fs::path mine = Scratch("overwrite_mine");
+  fs::create_directories(mine);
+  std::ofstream(mine / "keep.txt") << "mine";
+  EXPECT_EQ(RunMkpose("run " + seq.string() + " --out " + mine.string() + " --overwrite" +
+                          quick,
+                      &text),
+            1);
+  EXPECT_NE(text.find("is not a results folder"), std::string::npos) << text;
+  EXPECT_TRUE(fs::exists(mine / "keep.txt"));
+
+  EXPECT_EQ(
+      RunMkpose("run " + seq.string() + " --out " + seq.string() + " --overwrite" + quick,
+                &text),
+      1);
+  EXPECT_NE(text.find("contains the sequence"), std::string::npos) << text;
+  EXPECT_TRUE(fs::exists(seq / "sequence.yml"));
+  EXPECT_EQ(RunMkpose("run " + seq.string() + " --out " + seq.parent_path().string() +
+                          " --overwrite" + quick,
+                      &text),
+            1);
+  EXPECT_NE(text.find("contains the sequence"), std::string::npos) << text;
+  EXPECT_TRUE(fs::exists(seq / "sequence.yml"));
+
+  const fs::path results = Scratch("overwrite_results");
+  ASSERT_EQ(
+      RunMkpose("run " + seq.string() + " --out " + results.string() + quick, &text), 0)
+      << text;
+  EXPECT_EQ(
+      RunMkpose("run " + seq.string() + " --out " + results.string() + quick, &text), 1);
+  EXPECT_EQ(RunMkpose("run " + seq.string() + " --out " + results.string() +
+                          " --overwrite" + quick,
+                      &text),
+            0)
+      << text;
+  EXPECT_TRUE(fs::exists(results / "summary.json"));
+}
+
 TEST(RunCli, WritesACompleteResultsFolder) {
   const fs::path seq = SyntheticSequence("tpose", 1.0);
   const fs::path out = Scratch("complete");

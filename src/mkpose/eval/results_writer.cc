@@ -89,15 +89,54 @@ std::array<StreamingStats, kNumStages> ResultsWriter::MakeStageStats() {
   return a;
 }
 
+namespace {
+
+// A folder mkpose run wrote: its first file (config.yml) and its last
+// (summary.json). --overwrite replaces only such a folder, and a DIR.partial
+// is cleared only when it holds nothing or a run's first file.
+bool IsResultsFolder(const fs::path& dir) {
+  return fs::is_regular_file(dir / "config.yml") &&
+         fs::is_regular_file(dir / "summary.json");
+}
+
+// True when `inner` is `outer` or lies inside it (both made absolute, with
+// symbolic links resolved as far as they exist).
+bool IsWithin(const fs::path& inner, const fs::path& outer) {
+  std::error_code ec;
+  const fs::path a = fs::weakly_canonical(fs::absolute(inner), ec);
+  if (ec) return false;
+  const fs::path b = fs::weakly_canonical(fs::absolute(outer), ec);
+  if (ec) return false;
+  auto ia = a.begin(), ib = b.begin();
+  for (; ib != b.end() && !ib->empty(); ++ia, ++ib)
+    if (ia == a.end() || *ia != *ib) return false;
+  return true;
+}
+
+}  // namespace
+
 ResultsWriter::ResultsWriter(const fs::path& dir, const ResultsHeader& header, bool overwrite)
     : dir_(dir), partial_(dir.string() + ".partial"), header_(header) {
   for (const auto& s : header.subjects) Subject(s);
   std::error_code ec;
+  if (!header.sequence_path.empty() && IsWithin(header.sequence_path, dir_))
+    throw InputError(dir_, "is or contains the sequence " + header.sequence_path +
+                               ": choose another --out");
   if (fs::exists(dir_)) {
     if (!fs::is_directory(dir_)) throw InputError(dir_, "exists and is not a folder");
     if (!fs::is_empty(dir_) && !overwrite)
       throw InputError(dir_, "exists and is not empty (remove it, or choose another --out)");
+    if (!fs::is_empty(dir_) && !IsResultsFolder(dir_))
+      throw InputError(dir_,
+                       "is not a results folder (no config.yml and summary.json): "
+                       "--overwrite replaces only what mkpose run wrote");
   }
+  if (fs::exists(partial_) &&
+      !(fs::is_directory(partial_) &&
+        (fs::is_empty(partial_) || fs::is_regular_file(partial_ / "config.yml"))))
+    throw InputError(partial_,
+                     "exists and is not the folder of an unfinished mkpose run; "
+                     "remove it, or choose another --out");
   fs::remove_all(partial_, ec);
   if (!fs::create_directories(partial_, ec) || ec)
     throw InputError(partial_, "cannot be created: " + ec.message());

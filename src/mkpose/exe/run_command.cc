@@ -27,7 +27,7 @@ const char kUsage[] =
     "                     byte-identical for any N\n"
     "  --until STAGE      stop after STAGE: decode, background, foreground, voxel,\n"
     "                     cluster, blobs, posture (default: all)\n"
-    "  --overwrite        replace an existing results folder\n"
+    "  --overwrite        replace an existing results folder (only one mkpose run wrote)\n"
     "  --quiet            no progress display\n"
     "  --list-options     print every option with its default and exit\n";
 }  // namespace
