@@ -143,6 +143,48 @@ TEST(RunCli, OverwriteReplacesOnlyAResultsFolder) {
   EXPECT_TRUE(fs::exists(results / "summary.json"));
 }
 
+// A hard-linked copy of `from` whose files the test replaces (never edits
+// in place, which would change the cached sequence too).
+fs::path LinkedCopy(const fs::path& from, const std::string& name) {
+  const fs::path to = Scratch(name);
+  fs::copy(from, to, fs::copy_options::recursive | fs::copy_options::create_hard_links);
+  return to;
+}
+
+// What mkpose info refuses, run refuses too, naming the file, instead of
+// running without the Vicon, the truth or a Kinect.
+TEST(RunCli, RefusesWhatInfoRefuses) {
+  const fs::path seq = SyntheticSequence("tpose", 1.0);
+  struct Case {
+    const char* name;
+    const char* file;  // relative to the sequence: removed, or replaced by `text`
+    bool replace;
+    const char* text;
+    const char* message;
+  };
+  const Case cases[] = {
+      {"no_vicon", "vicon/skeleton.csv", false, "", "skeleton.csv: file not found"},
+      {"no_truth", "truth/joints.csv", false, "", "joints.csv: file not found"},
+      {"no_depth", "kinect1/INDEX.txt", true, "", "INDEX.txt: has no depth frames"},
+  };
+  for (const Case& c : cases) {
+    const fs::path copy = LinkedCopy(seq, std::string("refuse_") + c.name);
+    fs::remove(copy / c.file);
+    if (c.replace) std::ofstream(copy / c.file) << c.text;
+    const fs::path out = Scratch(std::string("refuse_") + c.name + "_run");
+    std::string text;
+    EXPECT_EQ(RunMkpose("info " + copy.string(), &text), 1) << c.name << ": " << text;
+    EXPECT_EQ(
+        RunMkpose("run " + copy.string() + " --out " + out.string() + " --quiet", &text),
+        1)
+        << c.name << ": " << text;
+    EXPECT_NE(text.find(c.message), std::string::npos) << c.name << ": " << text;
+    EXPECT_FALSE(fs::exists(out)) << c.name;
+    EXPECT_FALSE(fs::exists(out.string() + ".partial")) << c.name;
+    fs::remove_all(copy);
+  }
+}
+
 TEST(RunCli, WritesACompleteResultsFolder) {
   const fs::path seq = SyntheticSequence("tpose", 1.0);
   const fs::path out = Scratch("complete");

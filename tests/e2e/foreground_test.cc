@@ -69,6 +69,29 @@ TEST(ForegroundOnly, TruncatedCloudIsRefusedByName) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+// FORMAT.md: view is the Kinect index. One that is not one of the sequence's
+// Kinects is refused by run as by info, naming the cloud.
+TEST(ForegroundOnly, AViewThatIsNoKinectIsRefusedByName) {
+  const fs::path seq = CopySequence(SyntheticSequence("tpose", 1.0, 1, true), "bad_view");
+  const fs::path victim = Clouds(seq)[4];
+  ForegroundCloud cloud = ReadForegroundPcd(victim);
+  ASSERT_FALSE(cloud.view.empty());
+  cloud.view[0] = 7;
+  WriteForegroundPcd(victim, cloud);
+  const fs::path out = fs::path(MKPOSE_TEST_DATA_DIR) / "corrupt" / "bad_view_run";
+  fs::remove_all(out);
+  std::string text;
+  EXPECT_EQ(
+      RunMkpose("run " + seq.string() + " --out " + out.string() + " --quiet", &text), 1);
+  EXPECT_NE(text.find(victim.filename().string() +
+                      ": has view 7 but the sequence has 4 Kinects"),
+            std::string::npos)
+      << text;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_EQ(RunMkpose("info " + seq.string(), &text), 1);
+  EXPECT_NE(text.find("has view 7"), std::string::npos) << text;
+}
+
 TEST(ForegroundOnly, NanPointsAreSkippedAndCounted) {
   const fs::path seq = CopySequence(SyntheticSequence("tpose", 1.0, 1, true), "nan_points");
   const fs::path victim = Clouds(seq)[3];

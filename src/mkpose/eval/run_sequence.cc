@@ -305,15 +305,20 @@ RunSummary RunSequence(const fs::path& sequence, const fs::path& out,
   }
   const fs::path vicon_csv = sequence / "vicon" / "skeleton.csv";
   const fs::path truth_csv = sequence / "truth" / "joints.csv";
-  const bool has_vicon = fs::exists(vicon_csv);
-  const bool has_truth = fs::exists(truth_csv);
-  ViconCalibration vicon_calibration;
-  if (has_vicon || has_truth)
-    vicon_calibration = ReadViconCalibration(sequence / "calibration" / "vicon.yml");
-  std::unique_ptr<SkeletonReader> vicon, truth;
-  if (has_vicon) vicon = std::make_unique<SkeletonReader>(vicon_csv, info.subjects, vicon_calibration);
+  // FORMAT.md: every sequence has its Vicon, a synthetic one its truth (as
+  // mkpose info checks); a missing file is bad input, not a run without them.
+  if (!fs::is_regular_file(vicon_csv)) throw InputError(vicon_csv, "file not found");
+  if (info.synthetic && !fs::is_regular_file(truth_csv))
+    throw InputError(truth_csv, "file not found (sequence.yml says synthetic: 1)");
+  const bool has_truth = info.synthetic;
+  const ViconCalibration vicon_calibration =
+      ReadViconCalibration(sequence / "calibration" / "vicon.yml");
+  std::unique_ptr<SkeletonReader> vicon =
+      std::make_unique<SkeletonReader>(vicon_csv, info.subjects, vicon_calibration);
+  std::unique_ptr<SkeletonReader> truth;
   if (has_truth) truth = std::make_unique<SkeletonReader>(truth_csv, info.subjects, vicon_calibration);
-  const bool truth_labels = info.synthetic && fs::exists(sequence / "truth" / "kinect0");
+  // Each depth frame's label image is then read (a missing one names its file).
+  const bool truth_labels = info.synthetic && !info.foreground_only;
   if (options.mvs_needs_truth_labels() && !info.foreground_only && !truth_labels)
     throw OptionError("mvs.label.previous_source = " + options.mvs_previous_source() +
                       " needs the truth/ label images of a synthetic sequence; " +
@@ -327,7 +332,7 @@ RunSummary RunSequence(const fs::path& sequence, const fs::path& out,
   header.sequence_path = fs::absolute(sequence).lexically_normal().string();
   header.sequence_name = info.name;
   header.subjects = info.subjects;
-  header.has_vicon = has_vicon;
+  header.has_vicon = true;
   header.has_truth = has_truth;
   header.mvs_enabled = options.mvs_enabled();
   header.mvs_available = !info.foreground_only;
@@ -379,7 +384,7 @@ RunSummary RunSequence(const fs::path& sequence, const fs::path& out,
     if (info.foreground_only) {
       if (n >= static_cast<int64_t>(foreground_files.size())) break;
       const fs::path& f = foreground_files[n].file;
-      const ForegroundCloud cloud = ReadForegroundPcd(f);
+      const ForegroundCloud cloud = ReadForegroundPcd(f, info.kinects);
       writer.CountDroppedPoints(cloud.dropped_points);
       if (cloud.dropped_points > 0)
         LogWarning(f.string() + ": " + std::to_string(cloud.dropped_points) +

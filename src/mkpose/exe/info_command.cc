@@ -148,15 +148,11 @@ int InfoForeground(const fs::path& dir, const SequenceInfo& info) {
   std::vector<int64_t> per_view;
   std::vector<double> times;
   for (const ForegroundFile& f : files) {
-    const ForegroundCloud c = ReadForegroundPcd(f.file);
+    const ForegroundCloud c = ReadForegroundPcd(f.file, info.kinects);
     points.Add(static_cast<double>(c.xyz.size()));
     dropped += c.dropped_points;
     times.push_back(f.host_time);
     for (uint8_t v : c.view) {
-      if (info.kinects > 0 && v >= info.kinects)
-        throw InputError(f.file, "has view " + std::to_string(v) +
-                                     " but the sequence has " +
-                                     std::to_string(info.kinects) + " Kinects");
       if (v >= per_view.size()) per_view.resize(v + 1, 0);
       ++per_view[v];
     }

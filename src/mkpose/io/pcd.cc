@@ -251,9 +251,16 @@ ForegroundCloud ParseForegroundPcd(const std::string& bytes, const std::string& 
   return cloud;
 }
 
-ForegroundCloud ReadForegroundPcd(const fs::path& file) {
-  return ParseForegroundPcd(internal::ReadFileBytes(file, size_t{1} << 31),
-                            file.string());
+ForegroundCloud ReadForegroundPcd(const fs::path& file, int kinects) {
+  ForegroundCloud cloud =
+      ParseForegroundPcd(internal::ReadFileBytes(file, size_t{1} << 31), file.string());
+  if (kinects > 0)
+    for (uint8_t v : cloud.view)
+      if (v >= kinects)
+        throw InputError(file, "has view " + std::to_string(v) +
+                                   " but the sequence has " + std::to_string(kinects) +
+                                   " Kinects");
+  return cloud;
 }
 
 void WriteForegroundPcd(const fs::path& file, const ForegroundCloud& cloud) {

@@ -20,8 +20,9 @@ struct ForegroundCloud {
 // binary_compressed; fields found by name, other fields and padding skipped;
 // x y z F4/F8, rgb any 4-byte type, view any integer or float type holding
 // 0..255. Throws InputError on missing fields, a bad header, truncated or
-// oversized data.
-ForegroundCloud ReadForegroundPcd(const std::filesystem::path& file);
+// oversized data, and (kinects > 0) a view that is not one of the sequence's
+// kinects Kinects.
+ForegroundCloud ReadForegroundPcd(const std::filesystem::path& file, int kinects = 0);
 ForegroundCloud ParseForegroundPcd(const std::string& bytes, const std::string& name);
 // x y z rgb (F4, as PCL's PointXYZRGB) view (U1), DATA binary.
 void WriteForegroundPcd(const std::filesystem::path& file, const ForegroundCloud& cloud);

@@ -315,6 +315,10 @@ bool FrameSetReader::Next(FrameSet* set) {
   double anchor = std::numeric_limits<double>::infinity();
   for (Stream& s : m.streams) {
     s.EnsureDepth();
+    // A recording without a single depth frame is not one (mkpose info says
+    // the same); one that ends early only leaves its Kinect out from then on.
+    if (m.next_index == 0 && s.depth.empty())
+      throw InputError(s.index_path, "has no depth frames");
     if (!s.depth.empty()) anchor = std::min(anchor, s.depth.front().host_time);
   }
   if (!std::isfinite(anchor)) return false;
