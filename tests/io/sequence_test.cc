@@ -145,6 +145,22 @@ TEST(SequenceInfo, BadInputNamesFileAndKey) {
               HasSubstr("does not hold exactly one YAML document"));
   WriteText(yml, "kinects: 4\nsubjects: [ W\nname: x: y\n");
   EXPECT_THAT(InputErrorOf([&] { ReadSequenceInfo(yml); }), HasSubstr("not valid YAML: line"));
+  const std::string valid =
+      "kinects: 4\ndepth_encoding: raw11_pgm\ncolor_encoding: rgb24\n"
+      "depth_size: [640, 480]\ncolor_size: [640, 480]\n";
+  WriteText(yml, valid + "subjects: [ W, V, W ]\n");
+  EXPECT_THAT(InputErrorOf([&] { ReadSequenceInfo(yml); }),
+              HasSubstr("subject 'W' is listed twice"));
+  WriteText(yml, valid + "subjects: [ W ]\nsynthetic: 7\n");
+  EXPECT_THAT(InputErrorOf([&] { ReadSequenceInfo(yml); }),
+              HasSubstr("key 'synthetic' = 7, expected 0 or 1"));
+  // Written twice, a key is an error, not its first value.
+  WriteText(yml, valid + "subjects: [ W ]\nkinects: 2\n");
+  EXPECT_THAT(InputErrorOf([&] { ReadSequenceInfo(yml); }),
+              HasSubstr("key 'kinects' is written twice"));
+  WriteText(yml, valid + "subjects: [ W ]\nm: { rows: 1, cols: 1, rows: 2 }\n");
+  EXPECT_THAT(InputErrorOf([&] { ReadSequenceInfo(yml); }),
+              HasSubstr("key 'm.rows' is written twice"));
 }
 
 // Each of these made OpenCV 4.6's FileStorage parser loop forever (found by

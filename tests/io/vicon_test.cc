@@ -103,6 +103,21 @@ TEST(SkeletonReader, ReadsNexusVariants) {
   EXPECT_EQ(reader.frames_read(), 3);
 }
 
+// A row may end in an empty cell too many (a trailing comma), be shorter
+// than the axes row when it ends a line (trailing empty cells left out), and
+// the file's last row may lack its line end when it is whole.
+TEST(SkeletonReader, RowWidthsAWriterMayUse) {
+  const fs::path dir = FreshDir("vicon_widths");
+  const fs::path csv = dir / "skeleton.csv";
+  std::ofstream(csv, std::ios::binary)
+      << "Trajectories\n100\n,,W:Head,,,W:Neck,,\nFrame,Sub Frame,X,Y,Z,X,Y,Z\n"
+         ",,mm,mm,mm,mm,mm,mm\n1,0,1,2,3,4,5,6,\n2,0,1,2,3\n3,0,1,2,3,4,5,6";
+  ViconCalibration cal;
+  const ViconSummary v = ScanSkeletonCsv(csv, {"W"}, cal);
+  EXPECT_EQ(v.frames, 3);
+  EXPECT_EQ(v.joint_seen_frames[0][kJNeck], 2);
+}
+
 TEST(SkeletonReader, BadRowsNameFileAndLine) {
   const fs::path dir = FreshDir("vicon_bad");
   const fs::path csv = dir / "skeleton.csv";
@@ -117,6 +132,10 @@ TEST(SkeletonReader, BadRowsNameFileAndLine) {
       {"a,0,1,2,3\n", "line 6: frame number 'a'"},
       {"1,0,1,,3\n", "line 6: W:Head has only some"},
       {"1,0,1,2,3\n\n2,0,1,2,3\n", "line 8: data after the blank line 7"},
+      // A decimal comma shifts every cell after it.
+      {"1,0,1,2,3\n2,0,1,5,2,3\n", "line 7: has 6 cells, more than the 5"},
+      // Cut short inside the last row.
+      {"1,0,1,2,3\n2,0,1,2", "line 7: truncated: the last row has 4 of its 5 cells"},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.expect);
@@ -133,6 +152,11 @@ TEST(SkeletonReader, BadRowsNameFileAndLine) {
   std::ofstream(csv, std::ios::binary) << "Trajectories\n100\n,,X:Head,,\n";
   EXPECT_THAT(InputErrorOf([&] { ScanSkeletonCsv(csv, {"W"}, cal); }),
               HasSubstr("no joint of the sequence's subjects"));
+  std::ofstream(csv, std::ios::binary) << header << "1,0,1,2,3\n";
+  EXPECT_THAT(InputErrorOf([&] {
+                ScanSkeletonCsv(csv, {"W", "V"}, cal);
+              }),
+              HasSubstr("line 3: names row has no joint of subject 'V'"));
   EXPECT_THAT(InputErrorOf([&] { ScanSkeletonCsv(dir / "none.csv", {"W"}, cal); }),
               HasSubstr("not found"));
 }

@@ -88,6 +88,11 @@ SequenceInfo ParseSequenceInfo(const YamlFile& y, const fs::path& dir) {
       throw InputError(y.name(), "subject name '" + s + "' is empty or has ':' or ','");
   if (info.subjects.size() > 15)  // labels are 16 * subject + segment in 8 bits
     throw InputError(y.name(), "more than 15 subjects");
+  for (size_t i = 0; i < info.subjects.size(); ++i)
+    for (size_t k = 0; k < i; ++k)
+      if (info.subjects[i] ==
+          info.subjects[k])  // the CSV's columns and labels would be ambiguous
+        throw InputError(y.name(), "subject '" + info.subjects[i] + "' is listed twice");
   if (!info.foreground_only || y.Has("depth_encoding")) {
     const std::string d = y.String("depth_encoding");
     if (d == "raw11_pgm")
@@ -126,7 +131,11 @@ SequenceInfo ParseSequenceInfo(const YamlFile& y, const fs::path& dir) {
       (info.color_width % 2 != 0 || info.color_height % 2 != 0))
     throw InputError(y.name(), "bayer_grbg needs an even color_size");
   if (y.Has("synthetic")) {
-    info.synthetic = y.Int("synthetic") != 0;
+    const int synthetic = y.Int("synthetic");
+    if (synthetic != 0 && synthetic != 1)
+      throw InputError(y.name(), "key 'synthetic' = " + std::to_string(synthetic) +
+                                     ", expected 0 or 1");
+    info.synthetic = synthetic == 1;
   } else if (!dir.empty()) {
     std::error_code ec;
     info.synthetic = fs::is_directory(dir / "truth", ec);

@@ -68,6 +68,8 @@ struct SkeletonCsvParser {
   int64_t line_no = 0;
   bool eof = false;
   bool blank_seen = false;
+  bool unterminated = false;  // the last line read had no line end (the file's last)
+  size_t row_cells = 0;       // the 'Frame,Sub Frame,X,Y,Z,...' row's cells
   int64_t blank_line = 0;
   int64_t last_frame = 0;
   int64_t frames = 0;
@@ -85,6 +87,7 @@ struct SkeletonCsvParser {
       return false;
     }
     ++line_no;
+    unterminated = in.eof();
     if (!line->empty() && line->back() == '\r') line->pop_back();
     return true;
   }
@@ -141,10 +144,20 @@ struct SkeletonCsvParser {
     }
     if (!any && !subjects.empty())
       Fail("names row has no joint of the sequence's subjects (" + subjects[0] + "...)");
+    // datasets/FORMAT.md: a listed subject with no joint at all is an error
+    // (a misspelt name, or subjects in the wrong order, would go unscored).
+    for (size_t s = 0; s < subjects.size(); ++s) {
+      bool has_joint = false;
+      for (int c : column[s]) has_joint = has_joint || c >= 0;
+      if (!has_joint)
+        Fail("names row has no joint of subject '" + subjects[s] +
+             "' (sequence.yml's subjects must be the CSV's names)");
+    }
     HeaderLine(&line, "'Frame,Sub Frame,X,Y,Z' row");
     const std::vector<std::string> axes = SplitCells(line);
     if (axes.size() < 2 || axes[0] != "Frame")
       Fail("expected 'Frame,Sub Frame,X,Y,Z,...'");
+    row_cells = axes.size();
     HeaderLine(&line, "units row");
     for (const std::string& u : SplitCells(line))
       if (!u.empty() && u != "mm") Fail("unit '" + u + "' is not mm");
@@ -169,6 +182,20 @@ struct SkeletonCsvParser {
       Fail("data after the blank line " + std::to_string(blank_line) +
            " (only trailing blank lines are allowed)");
     const std::vector<std::string> cells = SplitCells(line);
+    // A data row is as wide as the 'Frame,Sub Frame,X,Y,Z' row. A cell
+    // beyond it that holds something shifted every column before it (a
+    // decimal comma, a cell too many). A shorter row is read with its missing
+    // trailing cells empty, as the names row may leave them out, unless it is
+    // the file's last line and has no line end: a file cut short.
+    for (size_t i = row_cells; i < cells.size(); ++i)
+      if (!Trim(cells[i]).empty())
+        Fail(
+            "has " + std::to_string(cells.size()) + " cells, more than the " +
+            std::to_string(row_cells) +
+            " of the 'Frame,Sub Frame,X,Y,Z' row (a decimal comma, or a cell too many?)");
+    if (unterminated && cells.size() < row_cells)
+      Fail("truncated: the last row has " + std::to_string(cells.size()) + " of its " +
+           std::to_string(row_cells) + " cells and no line end");
     int64_t frame = 0;
     if (!ParseInt(cells[0], &frame) || frame < 1)
       Fail("frame number '" + cells[0].substr(0, 40) + "' is not an integer >= 1");

@@ -154,6 +154,23 @@ YamlFile::YamlFile(const std::string& text, const fs::path& name) : name_(name) 
   if (root_.IsSequence())
     throw InputError(name, "top level is a list, not a map of keys");
   if (!root_.IsMap()) throw InputError(name, "top level is not a map of keys");
+  // A key written twice is an error in YAML, but yaml-cpp keeps both and a
+  // lookup finds the first: refuse it in the top-level map and in the maps
+  // one level down (the matrices), where mkpose's keys are.
+  auto check_keys = [&](const YAML::Node& map, const std::string& where) {
+    std::vector<std::string> keys;
+    for (const auto& kv : map) {
+      if (!kv.first.IsScalar()) continue;
+      const std::string& k = kv.first.Scalar();
+      if (std::find(keys.begin(), keys.end(), k) != keys.end())
+        throw InputError(name, "key '" + where + k + "' is written twice");
+      keys.push_back(k);
+    }
+  };
+  check_keys(root_, "");
+  for (const auto& kv : root_)
+    if (kv.second.IsMap() && kv.first.IsScalar())
+      check_keys(kv.second, kv.first.Scalar() + ".");
 }
 
 YAML::Node YamlFile::Node(const std::string& key) const {
