@@ -3,10 +3,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 
 #include "mkpose/geometry/body.h"
 #include "mkpose/io/kinect.h"
+#include "mkpose/io/pnm.h"
 #include "mkpose/io/vicon.h"
 #include "mkpose/util/error.h"
 #include "sequence_fixture.h"
@@ -201,6 +203,40 @@ TEST(FrameSetReader, EqualHostTimesInOneKinectKeepSetTimesInOrder) {
       (seq.depth_times[0][0] + seq.depth_times[1][0] + seq.depth_times[2][0]) / 3;
   EXPECT_NEAR(times[0], first_mean, 1e-6);
   EXPECT_NEAR(times[1], first_mean, 1e-6);
+}
+
+// FORMAT.md's labels are 0 or 16 * subject_index + segment (1..15). A label
+// of no segment (16: subject 1's segment 0) or of a subject the sequence does
+// not list (200 with one subject) is refused, naming the image and the pixel.
+TEST(FrameSetReader, TruthLabelsOutsideTheSubjectsAreRefused) {
+  FixtureOptions o;
+  o.kinects = 1;
+  o.frames = 2;
+  const FixtureSequence seq = WriteFixtureSequence(FreshDir("fsr_bad_labels"), o);
+  ASSERT_EQ(seq.info.subjects.size(), 1u);
+  std::vector<fs::path> labels;
+  for (const auto& e : fs::directory_iterator(seq.dir / "truth" / "kinect0"))
+    labels.push_back(e.path());
+  std::sort(labels.begin(), labels.end());
+  ASSERT_EQ(labels.size(), 2u);
+  FrameSetReaderOptions ro;
+  ro.read_truth_labels = true;
+  for (const uint8_t bad : {uint8_t{16}, uint8_t{200}}) {
+    ImageU8 image = ReadPgm8(labels[1], o.width, o.height);
+    const uint8_t good = image.at(3, 2);
+    image.at(3, 2) = bad;
+    WritePgm8(labels[1], image);
+    FrameSetReader reader(seq.dir, seq.info, ro);
+    FrameSet set;
+    ASSERT_TRUE(reader.Next(&set));
+    EXPECT_THAT(InputErrorOf([&] { reader.Next(&set); }),
+                AllOf(HasSubstr(labels[1].string()),
+                      HasSubstr("pixel (3, 2) has label " + std::to_string(bad))));
+    EXPECT_THAT(InputErrorOf([&] { ScanRecording(seq.dir, seq.info, 0, false, true); }),
+                HasSubstr(labels[1].string()));
+    image.at(3, 2) = good;
+    WritePgm8(labels[1], image);
+  }
 }
 
 TEST(FrameSetReader, DeviceClockWrapsInsideARecording) {

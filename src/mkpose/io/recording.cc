@@ -225,6 +225,25 @@ fs::path LabelPath(const fs::path& sequence_dir, int kinect,
          LabelFileName(depth_name);
 }
 
+// A truth label image (FORMAT.md): 0, or 16 * subject_index + segment with a
+// segment 1..15 of one of the sequence's subjects. Anything else would be
+// scored as some other subject's or no segment, silently.
+ImageU8 ReadTruthLabels(const fs::path& file, const SequenceInfo& info) {
+  ImageU8 labels = ReadPgm8(file, info.depth_width, info.depth_height);
+  const int subjects = static_cast<int>(info.subjects.size());
+  for (size_t i = 0; i < labels.data.size(); ++i) {
+    const int v = labels.data[i];
+    if (v != 0 && (v % 16 == 0 || v / 16 >= subjects))
+      throw InputError(file, "pixel (" + std::to_string(i % labels.width) + ", " +
+                                 std::to_string(i / labels.width) + ") has label " +
+                                 std::to_string(v) +
+                                 ", not 0 or 16 * subject + segment " +
+                                 "(segment 1..15, " + std::to_string(subjects) +
+                                 " subject" + (subjects == 1 ? "" : "s") + ")");
+  }
+  return labels;
+}
+
 ImageU16 ReadDepth(const fs::path& file, const SequenceInfo& info) {
   return info.depth_encoding == DepthEncoding::kRaw11Pgm
              ? ReadRawDepthPgm(file, info.depth_width, info.depth_height)
@@ -254,8 +273,8 @@ struct FrameSetReader::Impl {
     view->depth_file = s.dir / d.name;
     view->raw_depth = ReadDepth(view->depth_file, info);
     if (options.read_truth_labels)
-      view->truth_labels = ReadPgm8(LabelPath(sequence_dir, s.kinect, d.name),
-                                    info.depth_width, info.depth_height);
+      view->truth_labels =
+          ReadTruthLabels(LabelPath(sequence_dir, s.kinect, d.name), info);
     s.EnsureColorAround(d.host_time, options.max_color_offset_s);
     // Nearest colour frame in host time; the earlier one on a tie.
     int best = -1;
@@ -369,8 +388,7 @@ RecordingSummary ScanRecording(const fs::path& sequence_dir, const SequenceInfo&
       add(&out.depth, e);
       if (read_images) ReadDepth(s.dir / e.name, info);
       if (read_truth_labels) {
-        ReadPgm8(LabelPath(sequence_dir, kinect, e.name), info.depth_width,
-                 info.depth_height);
+        ReadTruthLabels(LabelPath(sequence_dir, kinect, e.name), info);
         ++out.truth_labels;
       }
     }
