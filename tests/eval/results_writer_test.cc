@@ -152,6 +152,40 @@ TEST(ResultsWriter, RowsLostOnTheLastFlushAreAnErrorToo) {
   EXPECT_FALSE(fs::exists(dir.string() + ".partial"));
 }
 
+// --out may name parents that do not exist: they are made, and a run that
+// fails takes them away again with DIR.partial/, also when the failure is in
+// the constructor's own files (config.yml, with no byte allowed).
+TEST(ResultsWriter, AFailedRunLeavesNoParentsItMade) {
+  const fs::path root = ScratchDir("results_writer_parents");
+  fs::create_directories(root / "kept");
+  std::ofstream(root / "kept" / "mine.txt") << "mine";
+  {
+    ResultsWriter writer(root / "a" / "b" / "run", EightSubjects());
+    EXPECT_TRUE(fs::is_directory(root / "a" / "b" / "run.partial"));
+    writer.Add(LabelsOnly(0));
+  }  // destroyed without Finish()
+  EXPECT_FALSE(fs::exists(root / "a"));
+  { ResultsWriter writer(root / "kept" / "c" / "run", EightSubjects()); }
+  EXPECT_FALSE(fs::exists(root / "kept" / "c"));
+  EXPECT_TRUE(fs::exists(root / "kept" / "mine.txt"));  // a parent that was there stays
+  std::string error;
+  {
+    FileSizeLimit cap(0);
+    try {
+      ResultsWriter writer(root / "d" / "run", EightSubjects());
+    } catch (const InputError& e) {
+      error = e.what();
+    }
+  }
+  EXPECT_NE(error.find("config.yml: could not be written"), std::string::npos) << error;
+  EXPECT_FALSE(fs::exists(root / "d"));
+  {
+    ResultsWriter writer(root / "e" / "run", EightSubjects());
+    writer.Finish(1.0);
+  }
+  EXPECT_TRUE(fs::exists(root / "e" / "run" / "summary.json"));  // kept when it succeeds
+}
+
 // FORMAT.md: "The Vicon need not cover every frame set: one outside its
 // span, or whose joint is missing, is not evaluated for that joint, and is
 // counted." Four frame sets: one evaluated whole, one missing two joints, one

@@ -138,8 +138,44 @@ ResultsWriter::ResultsWriter(const fs::path& dir, const ResultsHeader& header, b
                      "exists and is not the folder of an unfinished mkpose run; "
                      "remove it, or choose another --out");
   fs::remove_all(partial_, ec);
-  if (!fs::create_directories(partial_, ec) || ec)
+  // The parents --out names that do not exist yet are made, and removed
+  // again with DIR.partial when the run fails: the highest of them.
+  const fs::path absolute_partial = fs::absolute(partial_).lexically_normal();
+  for (fs::path q = absolute_partial.parent_path(); !q.empty() && !fs::exists(q);
+       q = q.parent_path()) {
+    created_parents_ = q;
+    if (q == q.parent_path()) break;
+  }
+  if (!fs::create_directories(partial_, ec) || ec) {
+    RemovePartial();
     throw InputError(partial_, "cannot be created: " + ec.message());
+  }
+  try {
+    OpenFiles();
+  } catch (...) {
+    RemovePartial();
+    throw;
+  }
+}
+
+void ResultsWriter::RemovePartial() {
+  frames_.close();
+  graph_.close();
+  labels_.close();
+  segments_.close();
+  landmarks_.close();
+  std::error_code ec;
+  fs::remove_all(partial_, ec);
+  if (created_parents_.empty()) return;
+  // Up to the highest parent made, each only when empty (fs::remove).
+  for (fs::path q = fs::absolute(partial_).lexically_normal().parent_path();;
+       q = q.parent_path()) {
+    if (!fs::remove(q, ec)) return;
+    if (q == created_parents_ || q == q.parent_path()) return;
+  }
+}
+
+void ResultsWriter::OpenFiles() {
   WriteText(partial_ / "config.yml", ConfigYaml());
   frames_ = OpenOut(partial_ / "frames.csv");
   frames_ << "frame_set,time_s,time_spread_s,views,foreground_points,cloud_points,clusters,"
@@ -178,15 +214,7 @@ ResultsWriter::ResultsWriter(const fs::path& dir, const ResultsHeader& header, b
 }
 
 ResultsWriter::~ResultsWriter() {
-  if (!finished_) {
-    frames_.close();
-    graph_.close();
-    labels_.close();
-    segments_.close();
-    landmarks_.close();
-    std::error_code ec;
-    fs::remove_all(partial_, ec);
-  }
+  if (!finished_) RemovePartial();
 }
 
 ResultsWriter::SubjectStats& ResultsWriter::Subject(const std::string& name) {

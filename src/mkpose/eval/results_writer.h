@@ -38,6 +38,7 @@ struct ResultsHeader {
 class ResultsWriter {
  public:
   // Throws InputError when DIR exists and is not empty, or cannot be created.
+  // Parents of DIR that do not exist are made (and removed if the run fails).
   ResultsWriter(const std::filesystem::path& dir, const ResultsHeader& header,
                 bool overwrite = false);
   ~ResultsWriter();
@@ -63,6 +64,10 @@ class ResultsWriter {
         0;  // joint samples of its postures without a Vicon value
   };
   SubjectStats& Subject(const std::string& name);
+  // The constructor's files (config.yml, the row files' headers).
+  void OpenFiles();
+  // A run that did not finish: DIR.partial/ and the parents made for it go.
+  void RemovePartial();
   // segments.csv's rows of one scored subject record (segments.csv is open
   // whenever labels.csv is).
   void WriteSegmentRows(int64_t frame_set, const SubjectRecord& s);
@@ -74,6 +79,7 @@ class ResultsWriter {
   std::string TerminalTable() const;
 
   std::filesystem::path dir_, partial_;
+  std::filesystem::path created_parents_;  // the highest parent of DIR made, or empty
   ResultsHeader header_;
   std::ofstream frames_, graph_, labels_, segments_, landmarks_;
   bool finished_ = false;
