@@ -185,6 +185,48 @@ TEST(RunCli, RefusesWhatInfoRefuses) {
   }
 }
 
+// SIGTERM (or Ctrl-C) in the middle of a run or a sweep: exit 128 + the
+// signal, and nothing half-written left (no DIR, no DIR.partial/, no point's).
+TEST(RunCli, AnInterruptedRunOrSweepLeavesNothing) {
+  const fs::path seq = SyntheticSequence("tpose", 2.0);
+  const fs::path out = Scratch("interrupted");
+  const std::string bin = MKPOSE_BINARY;
+  // Started in the background, the signal sent once the run has begun.
+  auto interrupt = [&](const std::string& args, const fs::path& wait_for) {
+    const std::string script = bin + " " + args + " >/dev/null 2>&1 & pid=$!; i=0; " +
+                               "while [ ! -e " + wait_for.string() +
+                               " ] && [ $i -lt 600 ]; do sleep 0.05; i=$((i+1)); done; " +
+                               "sleep 0.3; kill -TERM $pid; wait $pid; echo rc=$?";
+    std::string text;
+    FILE* pipe = popen(("bash -c '" + script + "'").c_str(), "r");
+    char buf[256];
+    size_t n;
+    while (pipe && (n = fread(buf, 1, sizeof(buf), pipe)) > 0) text.append(buf, n);
+    if (pipe) pclose(pipe);
+    return text;
+  };
+  EXPECT_NE(
+      interrupt("run " + seq.string() + " --out " + out.string() + " --quiet --threads 2",
+                out.string() + ".partial")
+          .find("rc=143"),
+      std::string::npos);
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_FALSE(fs::exists(out.string() + ".partial"));
+
+  const fs::path sweep = Scratch("interrupted_sweep");
+  EXPECT_NE(
+      interrupt("sweep " + seq.string() + " --grid mvs.search_radius_px=15,10,20,25 " +
+                    "--jobs 1 --out " + sweep.string() + " --quiet",
+                sweep / "points" / "0000.partial")
+          .find("rc=143"),
+      std::string::npos);
+  std::vector<std::string> left;
+  if (fs::exists(sweep / "points"))
+    for (const auto& e : fs::directory_iterator(sweep / "points"))
+      if (e.path().extension() == ".partial") left.push_back(e.path().string());
+  EXPECT_TRUE(left.empty()) << left.front();
+}
+
 TEST(RunCli, WritesACompleteResultsFolder) {
   const fs::path seq = SyntheticSequence("tpose", 1.0);
   const fs::path out = Scratch("complete");

@@ -20,6 +20,7 @@
 #include "mkpose/util/check.h"
 #include "mkpose/util/error.h"
 #include "mkpose/util/file.h"
+#include "mkpose/util/interrupt.h"
 #include "mkpose/util/log.h"
 #include "mkpose/util/timer.h"
 
@@ -376,6 +377,7 @@ RunSummary RunSequence(const fs::path& sequence, const fs::path& out,
   double first_time = NAN;
   int64_t n = 0;
   for (;; ++n) {
+    ThrowIfInterrupted();
     if (run_options.max_frame_sets > 0 && n >= run_options.max_frame_sets) break;
     const bool details = !views_written && n >= view_target;
     FrameOutput fo;

@@ -24,6 +24,7 @@
 #include "mkpose/util/check.h"
 #include "mkpose/util/error.h"
 #include "mkpose/util/file.h"
+#include "mkpose/util/interrupt.h"
 #include "mkpose/util/log.h"
 
 extern char** environ;
@@ -576,7 +577,18 @@ SweepResult RunSweepGrid(const SweepOptions& o, const std::vector<GridAxis>& axe
       ++next;
     }
     int status = 0;
-    pid_t pid = waitpid(-1, &status, 0);
+    // Polled, so that an interrupt of the sweep alone (not of its runs, as
+    // Ctrl-C at a terminal does) ends the runs too and leaves nothing.
+    pid_t pid = waitpid(-1, &status, WNOHANG);
+    if (pid == 0) {
+      if (InterruptSignal() != 0) {
+        for (const Child& c : running) kill(c.pid, SIGTERM);  // our own children only
+        for (const Child& c : running) waitpid(c.pid, &status, 0);
+        throw Interrupted();
+      }
+      usleep(20000);
+      continue;
+    }
     if (pid < 0) {
       if (errno == EINTR) continue;
       throw OptionError(std::string("waitpid: ") + std::strerror(errno));
@@ -607,6 +619,7 @@ SweepResult RunSweepGrid(const SweepOptions& o, const std::vector<GridAxis>& axe
     if (o.progress) progress.Update(done);
   }
   if (o.progress) progress.Finish();
+  ThrowIfInterrupted();  // the runs' own failures were the interrupt's
   if (!failure.empty()) throw OptionError(failure);
 
   for (const SweepPoint& p : points)

@@ -7,6 +7,7 @@
 
 #include "mkpose/exe/command.h"
 #include "mkpose/util/error.h"
+#include "mkpose/util/interrupt.h"
 
 namespace {
 
@@ -39,6 +40,7 @@ int main(int argc, char** argv) {
   // SIGXFSZ, leaving DIR.partial/ behind; ignored, the write fails with EFBIG
   // like one on a full disk, and the writers report it and clean up.
   std::signal(SIGXFSZ, SIG_IGN);
+  mkpose::InstallInterruptHandlers();
   if (argc < 2) {
     PrintUsage(stderr);
     return 2;
@@ -56,6 +58,10 @@ int main(int argc, char** argv) {
     if (name != c.name) continue;
     try {
       return c.run(argc - 1, argv + 1);
+    } catch (const mkpose::Interrupted&) {
+      std::fprintf(stderr, "mkpose %s: interrupted; nothing half-written is left\n",
+                   c.name);
+      return 128 + mkpose::InterruptSignal();
     } catch (const mkpose::UsageError& e) {
       std::fprintf(stderr, "mkpose %s: %s\n(see mkpose %s --help)\n", c.name, e.what(), c.name);
       return 2;

@@ -17,6 +17,7 @@
 #include "mkpose/synth/random.h"
 #include "mkpose/util/check.h"
 #include "mkpose/util/error.h"
+#include "mkpose/util/interrupt.h"
 #include "mkpose/util/log.h"
 #include "mkpose/util/options.h"
 
@@ -610,6 +611,7 @@ SynthSummary WriteSequence(const SynthOptions& options, const fs::path& out_arg)
                              static_cast<int>(gen.Frames(k, true).size())});
     Progress progress("synth " + options.scenario, max_frames);
     for (int i = 0; i < max_frames; ++i) {
+      ThrowIfInterrupted();
       for (int k = 0; k < K; ++k) {
         const fs::path dir = partial / ("kinect" + std::to_string(k));
         const auto& d = gen.Frames(k, false);
