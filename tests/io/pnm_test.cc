@@ -2,6 +2,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <fstream>
 #include <random>
@@ -89,6 +90,31 @@ TEST(RawDepthPgm, RejectsBadFilesWithClearErrors) {
   }
   EXPECT_THAT(InputErrorOf([&] { ReadRawDepthPgm(dir / "missing.pgm", 8, 2); }),
               HasSubstr("not found"));
+}
+
+// Something other than a file where a file should be is named for what it
+// is, not reported as missing.
+TEST(RawDepthPgm, WhatStandsInPlaceOfTheFileIsNamed) {
+  const fs::path dir = FreshDir("pnm_not_a_file");
+  fs::create_directories(dir / "folder.pgm");
+  ASSERT_EQ(mkfifo((dir / "fifo.pgm").c_str(), 0600), 0);
+  fs::create_symlink(dir / "nowhere.pgm", dir / "dangling.pgm");
+  fs::create_symlink(dir / "loop_b.pgm", dir / "loop_a.pgm");
+  fs::create_symlink(dir / "loop_a.pgm", dir / "loop_b.pgm");
+  const struct {
+    const char* name;
+    const char* why;
+  } cases[] = {
+      {"missing.pgm", "file not found"},
+      {"folder.pgm", "is a folder, not a file"},
+      {"fifo.pgm", "is not a regular file (a FIFO, a socket or a device)"},
+      {"dangling.pgm", "is a symbolic link to no file"},
+      {"loop_a.pgm", "is a symbolic link to no file"},
+  };
+  for (const auto& c : cases)
+    EXPECT_THAT(InputErrorOf([&] { ReadRawDepthPgm(dir / c.name, 4, 2); }),
+                HasSubstr((dir / c.name).string() + ": " + c.why))
+        << c.name;
 }
 
 TEST(RawDepthPacked, BitLayoutAndRoundTrip) {

@@ -308,8 +308,8 @@ RunSummary RunSequence(const fs::path& sequence, const fs::path& out,
   const fs::path truth_csv = sequence / "truth" / "joints.csv";
   // FORMAT.md: every sequence has its Vicon, a synthetic one its truth (as
   // mkpose info checks); a missing file is bad input, not a run without them.
-  if (!fs::is_regular_file(vicon_csv)) throw InputError(vicon_csv, "file not found");
-  if (info.synthetic && !fs::is_regular_file(truth_csv))
+  // (SkeletonReader names a missing or unreadable CSV.)
+  if (info.synthetic && !fs::exists(truth_csv))
     throw InputError(truth_csv, "file not found (sequence.yml says synthetic: 1)");
   const bool has_truth = info.synthetic;
   const ViconCalibration vicon_calibration =

@@ -7,6 +7,12 @@
 
 namespace mkpose::internal {
 
+// Why `file` cannot be read as a file: "file not found", "is a folder, not a
+// file", or "is not a regular file" (a FIFO, a device, a link to nowhere or
+// in a loop); empty when it is a regular file.
+std::string NotARegularFile(const std::filesystem::path& file);
+// Throws InputError with that reason unless `file` is a regular file.
+void RequireRegularFile(const std::filesystem::path& file);
 // Throws InputError: missing file, larger than max_bytes, short read.
 std::string ReadFileBytes(const std::filesystem::path& file, size_t max_bytes);
 // Throws InputError when the file cannot be written completely.

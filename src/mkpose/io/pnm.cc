@@ -16,9 +16,28 @@ namespace fs = std::filesystem;
 
 namespace internal {
 
+std::string NotARegularFile(const fs::path& file) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(file, ec);
+  if (fs::is_regular_file(st)) return "";
+  if (fs::is_directory(st)) return "is a folder, not a file";
+  if (!fs::exists(st)) {
+    // A symbolic link whose target is missing, or a loop of links.
+    if (fs::is_symlink(fs::symlink_status(file, ec)))
+      return "is a symbolic link to no file (missing, or a loop)";
+    return "file not found";
+  }
+  return "is not a regular file (a FIFO, a socket or a device)";
+}
+
+void RequireRegularFile(const fs::path& file) {
+  const std::string why = NotARegularFile(file);
+  if (!why.empty()) throw InputError(file, why);
+}
+
 std::string ReadFileBytes(const fs::path& file, size_t max_bytes) {
   std::error_code ec;
-  if (!fs::is_regular_file(file, ec)) throw InputError(file, "file not found");
+  RequireRegularFile(file);
   const uintmax_t size = fs::file_size(file, ec);
   if (ec) throw InputError(file, "cannot read its size: " + ec.message());
   if (size > max_bytes)

@@ -7,6 +7,7 @@
 #include <limits>
 #include <system_error>
 
+#include "mkpose/io/file_internal.h"
 #include "mkpose/io/pnm.h"
 #include "mkpose/util/check.h"
 #include "mkpose/util/error.h"
@@ -142,9 +143,7 @@ struct Stream {
     dir = sequence_dir / ("kinect" + std::to_string(k));
     index_path = dir / "INDEX.txt";
     color_kind = info.color_encoding == ColorEncoding::kBayerGrbg ? 'b' : 'r';
-    std::error_code ec;
-    if (!fs::is_regular_file(index_path, ec))
-      throw InputError(index_path, "file not found");
+    internal::RequireRegularFile(index_path);
     in.open(index_path);
     if (!in) throw InputError(index_path, "cannot be opened");
   }
@@ -192,10 +191,13 @@ struct Stream {
           static_cast<long long>(last_line));
       throw InputError(index_path, buf);
     }
-    std::error_code ec;
-    if (!fs::is_regular_file(dir / line, ec))
+    const std::string why = internal::NotARegularFile(dir / line);
+    if (why == "file not found")
       throw InputError(index_path, "line " + std::to_string(line_no) + ": names " + line +
                                        ", which is not in " + dir.string());
+    if (!why.empty())
+      throw InputError(index_path, "line " + std::to_string(line_no) + ": names " + line +
+                                       ", which " + why);
     last_time = f.host_time;
     last_line = line_no;
     Entry e{f.host_time, clock.Seconds(f.dev_ts), line};
@@ -316,9 +318,7 @@ FrameSetReader::FrameSetReader(const fs::path& sequence_dir, const SequenceInfo&
     s.dir = sequence_dir / ("kinect" + std::to_string(k));
     s.index_path = s.dir / "INDEX.txt";
     s.color_kind = info.color_encoding == ColorEncoding::kBayerGrbg ? 'b' : 'r';
-    std::error_code ec;
-    if (!fs::is_regular_file(s.index_path, ec))
-      throw InputError(s.index_path, "file not found");
+    internal::RequireRegularFile(s.index_path);
     s.in.open(s.index_path);
     if (!s.in) throw InputError(s.index_path, "cannot be opened");
   }

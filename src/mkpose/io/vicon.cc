@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "mkpose/io/file_internal.h"
 #include "mkpose/util/error.h"
 
 namespace mkpose {
@@ -102,8 +103,7 @@ struct SkeletonCsvParser {
     file = csv;
     subjects = s;
     calibration = c;
-    std::error_code ec;
-    if (!fs::is_regular_file(file, ec)) throw InputError(file, "file not found");
+    internal::RequireRegularFile(file);
     in.open(file, std::ios::binary);
     if (!in) throw InputError(file, "cannot be opened");
     std::string line;
