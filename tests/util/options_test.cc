@@ -73,9 +73,44 @@ TEST_F(OptionsTest, CheckNamesFieldValueAndRule) {
     r.CheckAll();
     FAIL() << "no error";
   } catch (const OptionError& e) {
-    EXPECT_NE(std::string(e.what()).find("radius_m = -1 must be > 0.0"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("demo.radius_m = -1 must be > 0.0"),
+              std::string::npos)
         << e.what();
   }
+}
+
+// Two structs with the same field names, and a rule between two fields: the
+// message names the dotted option, and when the user set another field than
+// the one the rule names, that one too.
+TEST(OptionsQualified, NamesTheDottedOptionAndWhatTheUserSet) {
+  struct Box {
+    double min_x = -1, max_x = 1;
+    bool Check(std::string* why) const {
+      MKPOSE_CHECK_OPTION(max_x > min_x, max_x, "> min_x");
+      return true;
+    }
+  } a, b;
+  OptionRegistry r;
+  for (auto [box, prefix] : {std::pair{&a, "scene.a."}, std::pair{&b, "scene.b."}}) {
+    r.Add(std::string(prefix) + "min_x", &box->min_x, "lower");
+    r.Add(std::string(prefix) + "max_x", &box->max_x, "upper");
+    r.AddCheck([box](std::string* why) { return box->Check(why); });
+  }
+  auto message = [&] {
+    try {
+      r.CheckAll();
+    } catch (const OptionError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  r.Set("scene.b.min_x", "3");
+  EXPECT_EQ(
+      message(),
+      "invalid option: scene.b.max_x = 1 must be > min_x (you set scene.b.min_x = 3)");
+  r.Set("scene.b.min_x", "-1");
+  r.Set("scene.b.max_x", "-2");
+  EXPECT_EQ(message(), "invalid option: scene.b.max_x = -2 must be > min_x");
 }
 
 TEST_F(OptionsTest, YamlListsEffectiveValuesInOrder) {

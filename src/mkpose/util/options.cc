@@ -1,5 +1,6 @@
 #include "mkpose/util/options.h"
 
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -69,9 +70,10 @@ std::string OptionRegistry::ValidNames() const {
 }
 
 void OptionRegistry::Set(const std::string& name, const std::string& value) {
-  const Entry* e = Find(name);
+  Entry* e = const_cast<Entry*>(Find(name));
   if (e == nullptr)
     throw OptionError("unknown option '" + name + "'; valid options are:\n" + ValidNames());
+  e->set = true;
   const std::string bad = "option " + name + " = '" + value + "' is not a valid ";
   switch (e->type) {
     case Type::kBool:
@@ -148,8 +150,51 @@ void OptionRegistry::AddCheck(std::function<bool(std::string*)> check) {
 void OptionRegistry::CheckAll() const {
   for (const auto& check : checks_) {
     std::string why;
-    if (!check(&why)) throw OptionError("invalid option: " + why);
+    if (!check(&why)) throw OptionError("invalid option: " + Qualified(why));
   }
+}
+
+std::string OptionRegistry::Qualified(const std::string& why) const {
+  size_t end = 0;
+  while (end < why.size() && (std::isalnum(static_cast<unsigned char>(why[end])) ||
+                              why[end] == '_' || why[end] == '.'))
+    ++end;
+  const std::string field = why.substr(0, end);
+  if (field.empty()) return why;
+  auto prefix_of = [](const std::string& name) {
+    return name.substr(0, name.rfind('.') + 1);
+  };
+  auto set_beside = [&](const Entry& e) {
+    std::vector<const Entry*> set;
+    for (const Entry& o : entries_)
+      if (o.set && &o != &e && prefix_of(o.name) == prefix_of(e.name)) set.push_back(&o);
+    return set;
+  };
+  // The entries the short name may be; then those the user set; then those
+  // in a struct where the user set something.
+  std::vector<const Entry*> all, set, near_set;
+  for (const Entry& e : entries_) {
+    if (e.name != field && !(e.name.size() > field.size() &&
+                             e.name.compare(e.name.size() - field.size() - 1,
+                                            std::string::npos, "." + field) == 0))
+      continue;
+    all.push_back(&e);
+    if (e.set) set.push_back(&e);
+    if (!set_beside(e).empty()) near_set.push_back(&e);
+  }
+  const Entry* pick = all.size() == 1        ? all[0]
+                      : set.size() == 1      ? set[0]
+                      : near_set.size() == 1 ? near_set[0]
+                                             : nullptr;
+  if (pick == nullptr) return why;
+  std::string out = pick->name + why.substr(end);
+  if (!pick->set) {
+    std::string list;
+    for (const Entry* o : set_beside(*pick))
+      list += (list.empty() ? "" : ", ") + o->name + " = " + Get(o->name);
+    if (!list.empty()) out += " (you set " + list + ")";
+  }
+  return out;
 }
 
 }  // namespace mkpose

@@ -18,6 +18,7 @@ class OptionRegistry {
     Type type;
     void* field;
     std::vector<std::string> choices;  // non-empty: the only valid strings.
+    bool set = false;                  // given a value by Set()
   };
 
   void Add(const std::string& name, bool* field, const std::string& doc);
@@ -41,12 +42,16 @@ class OptionRegistry {
   std::string ToYaml() const;
 
   // Registers a checker that validates the structs after Set() calls;
-  // CheckAll() throws OptionError with the first failure's message.
+  // CheckAll() throws OptionError with the first failure's message, its
+  // field (a Check()'s short name, "leaf_size_m") given its dotted name
+  // ("cloud.voxel.leaf_size_m") and, when the user did not set that field,
+  // the options they set beside it (a rule between two fields names either).
   void AddCheck(std::function<bool(std::string*)> check);
   void CheckAll() const;
 
  private:
   const Entry* Find(const std::string& name) const;
+  std::string Qualified(const std::string& why) const;
   std::vector<Entry> entries_;
   std::vector<std::function<bool(std::string*)>> checks_;
 };
