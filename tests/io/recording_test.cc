@@ -291,6 +291,15 @@ TEST(FrameSetReader, BadIndexNamesTheFileAndLine) {
   EXPECT_THAT(InputErrorOf(read_all),
               AllOf(HasSubstr(index.string()),
                     HasSubstr("line " + std::to_string(lines.size() + 1))));
+  // A NUL byte in a name is shown, not the end of the message.
+  std::vector<std::string> nul = lines;
+  nul.push_back(
+      std::string("d-1400000000.9\0"
+                  "00000-5.pgm",
+                  25));
+  WriteLines(index, nul);
+  EXPECT_THAT(InputErrorOf(read_all),
+              HasSubstr("'d-1400000000.9\\x0000000-5.pgm' is not a <kind>-<host_time>"));
   // A truncated depth image.
   WriteLines(index, lines);
   fs::resize_file(seq.dir / "kinect0" / lines[0], 100);

@@ -30,6 +30,22 @@ std::string NotARegularFile(const fs::path& file) {
   return "is not a regular file (a FIFO, a socket or a device)";
 }
 
+std::string Printable(const std::string& text, size_t max_chars) {
+  std::string out;
+  for (size_t i = 0; i < text.size() && i < max_chars; ++i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c >= 0x20 && c < 0x7f) {
+      out += static_cast<char>(c);
+    } else {
+      char hex[8];
+      std::snprintf(hex, sizeof(hex), "\\x%02X", c);
+      out += hex;
+    }
+  }
+  if (text.size() > max_chars) out += "...";
+  return out;
+}
+
 void RequireRegularFile(const fs::path& file) {
   const std::string why = NotARegularFile(file);
   if (!why.empty()) throw InputError(file, why);

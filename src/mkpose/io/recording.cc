@@ -175,7 +175,8 @@ struct Stream {
     FrameFileName f;
     if (!ParseFrameFileName(line, &f))
       throw InputError(index_path,
-                       "line " + std::to_string(line_no) + ": '" + line.substr(0, 80) +
+                       "line " + std::to_string(line_no) + ": '" +
+                           internal::Printable(line) +
                            "' is not a <kind>-<host_time>-<dev_ts>.<ext> file name");
     if (f.kind != 'd' && f.kind != color_kind) {  // a-*.dump and others
       ++ignored;

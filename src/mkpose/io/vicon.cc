@@ -198,7 +198,8 @@ struct SkeletonCsvParser {
            std::to_string(row_cells) + " cells and no line end");
     int64_t frame = 0;
     if (!ParseInt(cells[0], &frame) || frame < 1)
-      Fail("frame number '" + cells[0].substr(0, 40) + "' is not an integer >= 1");
+      Fail("frame number '" + internal::Printable(cells[0], 40) +
+           "' is not an integer >= 1");
     if (frame <= last_frame)
       Fail("frame " + std::to_string(frame) + " does not follow frame " +
            std::to_string(last_frame));
@@ -224,8 +225,8 @@ struct SkeletonCsvParser {
             continue;
           }
           if (!ParseReal(cells[i], &p_mm[a]))
-            Fail("column " + std::to_string(i + 1) + ": '" + cells[i].substr(0, 40) +
-                 "' is not a number");
+            Fail("column " + std::to_string(i + 1) + ": '" +
+                 internal::Printable(cells[i], 40) + "' is not a number");
         }
         if (empty == 3) continue;  // joint not seen in this frame
         if (empty != 0)
