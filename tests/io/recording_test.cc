@@ -296,7 +296,7 @@ TEST(FrameSetReader, BadIndexNamesTheFileAndLine) {
   nul.push_back(
       std::string("d-1400000000.9\0"
                   "00000-5.pgm",
-                  25));
+                  26));
   WriteLines(index, nul);
   EXPECT_THAT(InputErrorOf(read_all),
               HasSubstr("'d-1400000000.9\\x0000000-5.pgm' is not a <kind>-<host_time>"));
