@@ -497,6 +497,12 @@ RunSummary RunSequence(const fs::path& sequence, const fs::path& out,
     if (run_options.progress) progress.Update(n + 1);
   }
   if (run_options.progress) progress.Finish();
+  // (Only where a posture could be had: not with --until before it.)
+  if (!views_written && run_options.view_frame_set != -1 && options.until == "all")
+    LogWarning("views/ not written: no frame set from " + std::to_string(view_target) +
+               " on had a posture (eval.view_frame_set = " +
+               std::to_string(run_options.view_frame_set) + ", " + std::to_string(n) +
+               " frame sets)");
   if (n == 0) throw InputError(sequence, "has no frame sets");
   RunSummary summary;
   summary.frame_sets = n;

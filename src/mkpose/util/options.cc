@@ -82,7 +82,7 @@ void OptionRegistry::Set(const std::string& name, const std::string& value) {
       } else if (value == "false" || value == "0" || value == "off" || value == "no") {
         *static_cast<bool*>(e->field) = false;
       } else {
-        throw OptionError(bad + "bool (true or false)");
+        throw OptionError(bad + "bool (true or false; also 1/0, on/off, yes/no)");
       }
       break;
     case Type::kInt: {
