@@ -234,9 +234,8 @@ fs::path LabelPath(const fs::path& sequence_dir, int kinect,
 ImageU8 ReadTruthLabels(const fs::path& file, const SequenceInfo& info) {
   ImageU8 labels = ReadPgm8(file, info.depth_width, info.depth_height);
   const int subjects = static_cast<int>(info.subjects.size());
-  // Branch-free over the image first (it vectorises: ~0.05 ms for 640x480,
-  // where the per-pixel test with its early exit took ~0.15 ms), then the
-  // first bad pixel is found only when there is one.
+  // Branch-free over the image first (the loop vectorises), then the first
+  // bad pixel is looked for only when there is one.
   const unsigned limit = 16u * static_cast<unsigned>(subjects);
   unsigned bad = 0;
   for (const uint8_t v : labels.data)
