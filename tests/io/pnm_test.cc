@@ -77,7 +77,8 @@ TEST(RawDepthPgm, RejectsBadFilesWithClearErrors) {
       {"P5 8 2 65535\n" + data + "xx", "oversized"},
       {"P5 8 2", "truncated header"},
       {"P5 8 2 65535", "truncated header"},
-      {"P5 8x2 65535\n" + data, "malformed header"},
+      {"P5 8x2 65535\n" + data, "malformed header: the width is not a decimal number"},
+      {"P5 8 2a 65535\n" + data, "malformed header: the height is not a decimal number"},
       {"", "not a binary PGM"},
       // Big-endian samples (a generic PGM writer): 600 reads as 22530.
       {"P5 8 2 65535\n" + std::string("\x02\x58", 2) + data.substr(2), "above 2047"},

@@ -148,6 +148,9 @@ TEST(SequenceInfo, BadInputNamesFileAndKey) {
   const std::string valid =
       "kinects: 4\ndepth_encoding: raw11_pgm\ncolor_encoding: rgb24\n"
       "depth_size: [640, 480]\ncolor_size: [640, 480]\n";
+  WriteText(yml, "kinects: 99999999999\nsubjects: [ W ]\n");
+  EXPECT_THAT(InputErrorOf([&] { ReadSequenceInfo(yml); }),
+              HasSubstr("key 'kinects' = 99999999999 is an integer out of range"));
   WriteText(yml, valid + "subjects: [ W, V, W ]\n");
   EXPECT_THAT(InputErrorOf([&] { ReadSequenceInfo(yml); }),
               HasSubstr("subject 'W' is listed twice"));

@@ -186,7 +186,9 @@ int RunInfo(int argc, char** argv) {
   if (positional.size() != 1) throw UsageError("expected one SEQUENCE folder");
   const fs::path dir = positional[0];
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw InputError(dir, "sequence folder not found");
+  if (!fs::is_directory(dir, ec))
+    throw InputError(dir, fs::exists(dir, ec) ? "is not a folder (a sequence is a folder)"
+                                              : "sequence folder not found");
   const SequenceInfo info = ReadSequenceInfo(dir / "sequence.yml");
   Out("sequence   %s (%s)\n", info.name.c_str(), dir.string().c_str());
   Out("subjects  ");

@@ -123,6 +123,12 @@ PnmHeader ParseHeader(const std::string& b, const std::string& name) {
         throw InputError(name, std::string("header ") + field_names[f] + " is too large");
       ++i;
     }
+    // "64a": the number ends in something that is neither whitespace nor a
+    // comment (the maxval is checked for its one whitespace below).
+    if (f < 2 && i < b.size() && b[i] != '#' && b[i] != ' ' && b[i] != '\t' &&
+        b[i] != '\n' && b[i] != '\r' && b[i] != '\v' && b[i] != '\f')
+      throw InputError(name, std::string("malformed header: the ") + field_names[f] +
+                                 " is not a decimal number");
     *fields[f] = v;
   }
   if (i >= b.size()) throw InputError(name, "truncated header (no data)");

@@ -206,6 +206,9 @@ int YamlFile::Int(const std::string& key) const {
   const std::optional<ScalarNumber> v = NumberOf(n);
   if (v && !v->integer && std::floor(v->value) == v->value && std::abs(v->value) < 1e9)
     return static_cast<int>(v->value);
+  if (v && std::floor(v->value) == v->value)
+    throw InputError(name_, "key '" + key + "' = " + n.Scalar() +
+                                " is an integer out of range (|value| < 1e9)");
   throw InputError(name_, "key '" + key + "' is not an integer");
 }
 
