@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 #include <functional>
+#include <iterator>
 
 #include "mkpose/io/recording.h"
 #include "sequence_fixture.h"
@@ -83,6 +84,28 @@ TEST_F(InfoCli, SummarisesAForegroundOnlySequence) {
       r.out,
       HasSubstr("points per cloud median 99, min 99, max 99; 5 NaN points dropped"));
   EXPECT_THAT(r.out, HasSubstr("5 of 5 frame sets inside its span"));
+}
+
+// A recording whose colour frames are of the other encoding than
+// sequence.yml says: valid (kinds a reader does not use are ignored), but
+// info warns, since the vote would have no flow from it.
+TEST_F(InfoCli, WarnsOfAKinectWithoutColourOfTheDeclaredEncoding) {
+  FixtureOptions o;
+  o.kinects = 1;
+  o.frames = 3;
+  o.truth = false;
+  const auto seq = testing::WriteFixtureSequence(FreshDir("info_colour_kind"), o);
+  std::ifstream in(seq.dir / "sequence.yml");
+  std::string yml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t at = yml.find("bayer_grbg");
+  ASSERT_NE(at, std::string::npos);
+  yml.replace(at, 10, "rgb24");
+  std::ofstream(seq.dir / "sequence.yml") << yml;
+  const Result r = RunMkpose("info " + seq.dir.string());
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_THAT(r.out,
+              HasSubstr("warning: no colour frame of color_encoding rgb24 (r-*.ppm)"));
+  EXPECT_THAT(r.out, HasSubstr("is color_encoding right?"));
 }
 
 TEST_F(InfoCli, HelpAndUsage) {
