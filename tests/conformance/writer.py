@@ -25,7 +25,8 @@ import struct
 
 import numpy as np
 
-W, H = 640, 480
+W, H = 640, 480          # depth (IR) image size, --depth-size
+CW, CH = 640, 480        # colour image size, --color-size
 T0 = 1418212800.0
 DEV_HZ = 60e6
 CONST_SHIFT, PIX, REF, DCMOS = 200, 0.1042, 120.0, 7.5
@@ -51,8 +52,13 @@ def world_from_cam_lookat(C, T):
     return np.stack([x, y, z], axis=1)  # columns = camera axes in world
 
 
+def place(p, offset, yaw):
+    """Person-local point (facing +x at the origin) to world: turn by yaw about z, then shift."""
+    return rotz(yaw) @ np.asarray(p, float) + np.asarray(offset, float)
+
+
 # person: capsules (a, b, radius, segment)
-def person_capsules(offset=(0, 0, 0)):
+def person_capsules(offset=(0, 0, 0), yaw=0.0, label_base=0):
     caps = []
     def cap(a, b, r, s):
         caps.append((np.array(a, float), np.array(b, float), r, s))
@@ -69,8 +75,7 @@ def person_capsules(offset=(0, 0, 0)):
         cap((0, sg * 0.10, 0.86), (0, sg * 0.11, 0.48), 0.075, base)         # thigh
         cap((0, sg * 0.11, 0.48), (0, sg * 0.12, 0.09), 0.055, base + 1)     # shank
         cap((0, sg * 0.12, 0.05), (0.17, sg * 0.12, 0.04), 0.035, base + 2)  # foot
-    off = np.array(offset, float)
-    return [(a + off, b + off, r, s) for a, b, r, s in caps]
+    return [(place(a, offset, yaw), place(b, offset, yaw), r, label_base + s) for a, b, r, s in caps]
 
 
 def spheres_of(caps):
@@ -83,7 +88,7 @@ def spheres_of(caps):
     return np.array(c), np.array(r), np.array(s)
 
 
-def joint_centres(offset=(0, 0, 0)):
+def joint_centres(offset=(0, 0, 0), yaw=0.0):
     j = {"Head": (0, 0, 1.58), "Neck": (0, 0, 1.46), "Torso": (0, 0, 1.22),
          "Pelvis": (0, 0, 0.95)}
     for sg, p in ((1, "L"), (-1, "R")):
@@ -95,19 +100,18 @@ def joint_centres(offset=(0, 0, 0)):
         j[p + "Knee"] = (0, sg * 0.11, 0.48)
         j[p + "Ankle"] = (0, sg * 0.12, 0.08)
         j[p + "Foot"] = (0.15, sg * 0.12, 0.04)
-    off = np.array(offset, float)
-    return {k: np.array(v, float) + off for k, v in j.items()}
+    return {k: place(v, offset, yaw) for k, v in j.items()}
 
 
-def joint_surface(offset=(0, 0, 0)):
+def joint_surface(offset=(0, 0, 0), yaw=0.0):
     # Vicon markers on the front (+x) surface: half a segment width off the bone.
     rad = {"Head": 0.11, "Neck": 0.05, "Torso": 0.12, "Pelvis": 0.12, "Shoulder": 0.05,
            "Elbow": 0.05, "Wrist": 0.04, "Hand": 0.035, "Hip": 0.075, "Knee": 0.06,
            "Ankle": 0.055, "Foot": 0.035}
     out = {}
-    for k, p in joint_centres(offset).items():
+    for k, p in joint_centres().items():
         r = rad[k] if k in rad else rad[k[1:]]
-        out[k] = p + np.array([r, 0, 0])
+        out[k] = place(p + np.array([r, 0, 0]), offset, yaw)
     return out
 
 
@@ -125,10 +129,22 @@ def undistort(xd, yd, d):
     return x, y
 
 
-def make_kinects():
+def scale_K(K, w, h):
+    """A 640x480 intrinsic matrix for another image size: the same field of view
+    across the width (pixel centres at integers); extra rows (1280x1024: 5:4) are
+    split evenly above and below, as the Kinect's high-resolution mode does."""
+    s = w / 640.0
+    K = K.copy()
+    K[0, 0] *= s; K[1, 1] *= s
+    K[0, 2] = (K[0, 2] + 0.5) * s - 0.5
+    K[1, 2] = (K[1, 2] + 0.5) * s - 0.5 + (h - 480 * s) / 2.0
+    return K
+
+
+def make_kinects(n=4):
     ks = []
     target = np.array([0, 0, 0.85])
-    for k in range(4):
+    for k in range(n):
         a = math.radians(45 + 90 * k)
         C = np.array([3.0 * math.cos(a), 3.0 * math.sin(a), 2.2])
         Rw_ir = world_from_cam_lookat(C, target)
@@ -143,6 +159,7 @@ def make_kinects():
         t_ir_w = -R_ir_w @ C
         R_rgb_w = R_rgb_ir @ R_ir_w
         t_rgb_w = R_rgb_ir @ t_ir_w + t_rgb_ir
+        ir_K, rgb_K = scale_K(ir_K, W, H), scale_K(rgb_K, CW, CH)
         ks.append(dict(C=C, Rw_ir=Rw_ir, ir_K=ir_K, rgb_K=rgb_K, ir_dist=ir_dist,
                        rgb_dist=rgb_dist, R_rgb_ir=R_rgb_ir, t_rgb_ir=t_rgb_ir,
                        R_rgb_w=R_rgb_w, t_rgb_w=t_rgb_w,
@@ -150,8 +167,9 @@ def make_kinects():
     return ks
 
 
-def rays(K, dist, R_w_cam):
-    u, v = np.meshgrid(np.arange(W, dtype=float), np.arange(H, dtype=float))
+def rays(K, dist, R_w_cam, w=None, h=None):
+    w, h = w or W, h or H
+    u, v = np.meshgrid(np.arange(w, dtype=float), np.arange(h, dtype=float))
     xd = (u - K[0, 2]) / K[0, 0]
     yd = (v - K[1, 2]) / K[1, 1]
     x, y = undistort(xd, yd, dist)
@@ -174,11 +192,11 @@ def cast(C, D, spheres):
             t = np.where(t > 0, t, np.inf)
             m = t < best
             best[m] = t[m]; surf[m] = 2 + i
-    if spheres is not None:
-        cen, rad, sg = spheres
+    for person in (spheres or []):
+        cen, rad, sg, bc = person
         a = np.einsum("ij,ij->i", D, D)
         # bounding sphere prefilter
-        bc = np.array([0.0, 0, 0.85]); br = 1.05
+        br = 1.05
         oc = C - bc
         b0 = D @ oc
         disc0 = b0 * b0 - a * (oc @ oc - br * br)
@@ -205,7 +223,7 @@ SEG_COLOURS = np.array([[0, 0, 0], [230, 190, 160], [40, 80, 200], [30, 30, 120]
                         [120, 120, 20], [150, 150, 50], [20, 20, 20]], np.uint8)
 
 
-def shade(C, D, t, seg, surf):
+def shade(C, D, t, seg, surf, w, h):
     P = C + D * np.where(np.isfinite(t), t, 0)[:, None]
     col = np.zeros((D.shape[0], 3), np.uint8)
     chk = ((np.floor(P[:, 0] / 0.5) + np.floor(P[:, 1] / 0.5)) % 2).astype(int)
@@ -214,13 +232,16 @@ def shade(C, D, t, seg, surf):
     for i in range(4):
         col[surf == 2 + i] = walls[i]
     m = surf == 10
-    col[m] = SEG_COLOURS[seg[m]]
-    return col.reshape(H, W, 3)
+    col[m] = SEG_COLOURS[seg[m] % 16]
+    return col.reshape(h, w, 3)
 
 
-def render_all():
-    ks = make_kinects()
-    sph = spheres_of(person_capsules())
+def render_all(persons, n_kinects=4):
+    ks = make_kinects(n_kinects)
+    sph = []
+    for i, (off, yaw) in enumerate(persons):
+        c, r, s = spheres_of(person_capsules(off, yaw, 16 * i))
+        sph.append((c, r, s, np.array([off[0], off[1], 0.85])))
     out = {}
     for k, c in enumerate(ks):
         D = rays(c["ir_K"], c["ir_dist"], c["Rw_ir"])
@@ -230,10 +251,10 @@ def render_all():
             out["label%d_%d" % (k, pres)] = seg.reshape(H, W).astype(np.uint8)
         Rw_rgb = c["R_rgb_w"].T
         C_rgb = -Rw_rgb @ c["t_rgb_w"]
-        Dr = rays(c["rgb_K"], c["rgb_dist"], Rw_rgb)
+        Dr = rays(c["rgb_K"], c["rgb_dist"], Rw_rgb, CW, CH)
         for pres in (0, 1):
             t, seg, surf = cast(C_rgb, Dr, sph if pres else None)
-            out["rgb%d_%d" % (k, pres)] = shade(C_rgb, Dr, t, seg, surf)
+            out["rgb%d_%d" % (k, pres)] = shade(C_rgb, Dr, t, seg, surf, CW, CH)
         out["irrays%d" % k] = D.reshape(H, W, 3)
     return out
 
@@ -275,21 +296,21 @@ def pack11(raw):
 
 def depth_bytes(raw, enc):
     if enc == "raw11_pgm":
-        return b"P5 640 480 65535\n" + raw.astype("<u2").tobytes()
+        return b"P5 %d %d 65535\n" % (W, H) + raw.astype("<u2").tobytes()
     return pack11(raw)
 
 
 def bayer_bytes(rgb):
-    b = np.empty((H, W), np.uint8)
+    b = np.empty((CH, CW), np.uint8)
     b[0::2, 0::2] = rgb[0::2, 0::2, 1]  # G
     b[0::2, 1::2] = rgb[0::2, 1::2, 0]  # R
     b[1::2, 0::2] = rgb[1::2, 0::2, 2]  # B
     b[1::2, 1::2] = rgb[1::2, 1::2, 1]  # G
-    return b"P5 640 480 255\n" + b.tobytes()
+    return b"P5 %d %d 255\n" % (CW, CH) + b.tobytes()
 
 
 def ppm_bytes(rgb):
-    return b"P6 640 480 255\n" + rgb.astype(np.uint8).tobytes()
+    return b"P6 %d %d 255\n" % (CW, CH) + rgb.astype(np.uint8).tobytes()
 
 
 # ---------------------------------------------------------------- YAML
@@ -412,12 +433,37 @@ def main():
     ap.add_argument("--seconds", type=float, default=2.6)
     ap.add_argument("--appear", type=float, default=1.2)
     ap.add_argument("--vicon-identity", action="store_true")
+    ap.add_argument("--persons", type=int, default=1, choices=[1, 2],
+                    help="2: a second person, --spacing m from the first along y, turned --yaw2")
+    ap.add_argument("--spacing", type=float, default=1.5)
+    ap.add_argument("--yaw2", type=float, default=90.0, help="second person's heading, degrees")
+    ap.add_argument("--subjects", default=None,
+                    help="comma-separated subject names, one per person (default Worker1[,Worker2])")
+    ap.add_argument("--csv-subject-order", default=None,
+                    help="comma-separated person indices: order of the subjects' columns in the CSVs")
+    ap.add_argument("--kinects", type=int, default=4, choices=[1, 2, 3, 4])
+    ap.add_argument("--depth-size", default="640x480", help="WxH of depth and label images")
+    ap.add_argument("--color-size", default="640x480", help="WxH of colour images")
     a = ap.parse_args()
 
-    global SQUOTE, BLOCK
+    global SQUOTE, BLOCK, W, H, CW, CH
     SQUOTE, BLOCK = a.squote, a.block_lists
-    R = render_all()
-    ks = make_kinects()
+    W, H = map(int, a.depth_size.split("x"))
+    CW, CH = map(int, a.color_size.split("x"))
+    NK = a.kinects
+    if a.persons == 1:
+        persons = [((0.0, 0.0, 0.0), 0.0)]
+    else:  # both about the origin, a.spacing apart along y
+        persons = [((0.0, -a.spacing / 2, 0.0), 0.0),
+                   ((0.0, a.spacing / 2, 0.0), math.radians(a.yaw2))]
+    subjects = (a.subjects.split(",") if a.subjects else
+                ["Worker1", "Worker2"][:a.persons])
+    assert len(subjects) == a.persons
+    csv_order = ([int(x) for x in a.csv_subject_order.split(",")] if a.csv_subject_order
+                 else list(range(a.persons)))
+    assert sorted(csv_order) == list(range(a.persons))
+    R = render_all(persons, NK)
+    ks = make_kinects(NK)
     out = a.out
     os.makedirs(out, exist_ok=False)
     nl = "\r\n" if a.crlf else "\n"
@@ -433,7 +479,7 @@ def main():
         phases[3] = phases[2]  # kinect2 and kinect3 share host times
     streams = []
     nominal = []  # exposure times that drive the device clock (dev_ts)
-    for k in range(4):
+    for k in range(NK):
         dt = np.round(T0 + phases[k] + np.arange(n_frames) / 30.0 +
                       rng.uniform(-0.0005, 0.0005, n_frames), 6)
         ct = np.round(dt + 0.0117 + rng.uniform(-0.0005, 0.0005, n_frames), 6)
@@ -450,9 +496,10 @@ def main():
 
     # ---- sequence.yml
     name = os.path.basename(os.path.normpath(out))
-    items = [("name", ystr(name, q)), ("kinects", "4"), ("subjects", ylist([ystr("Worker1", q)])),
+    items = [("name", ystr(name, q)), ("kinects", "%d" % NK),
+             ("subjects", ylist([ystr(sname, q) for sname in subjects])),
              ("depth_encoding", ystr(a.depth, q)), ("color_encoding", ystr(a.color, q)),
-             ("depth_size", ylist(["640", "480"])), ("color_size", ylist(["640", "480"])),
+             ("depth_size", ylist([str(W), str(H)])), ("color_size", ylist([str(CW), str(CH)])),
              ("synthetic", "1" if a.truth else "0")]
     write_yaml(os.path.join(out, "sequence.yml"), items, a.shuffle, ynl)
 
@@ -484,18 +531,22 @@ def main():
     write_yaml(os.path.join(out, "calibration", "vicon.yml"), items, a.shuffle, ynl)
 
     # ---- vicon csv
-    def write_csv(path, joints_world, drop):
+    def write_csv(path, joints_per_person, drop):
+        # joints_per_person[i]: world joints of person i (subject subjects[i])
         order = list(JOINTS)
         if a.shuffle_cols:
             order = order[::-1]
         cols = []  # names
-        for j in order:
-            if j != a.omit_joint:
-                cols.append("Worker1:" + j)
+        for pi in csv_order:
+            for j in order:
+                if j != a.omit_joint:
+                    cols.append(subjects[pi] + ":" + j)
         if a.other_subject:
             cols = ["Visitor:" + j for j in order[:6]] + cols + ["Visitor:" + j for j in order[6:]]
         if a.shuffle_cols:
-            cols.insert(3, "Worker1:LASI"); cols.insert(7, "Worker1:RASI")
+            cols.insert(3, subjects[csv_order[0]] + ":LASI")
+            cols.insert(7, subjects[csv_order[0]] + ":RASI")
+        by_name = {sname: i for i, sname in enumerate(subjects)}
         names = ",," + ",".join(c + ",," for c in cols)
         if a.names_short:
             names = names[:-2]
@@ -508,11 +559,12 @@ def main():
             t = vicon_first + (f - 1) / 100.0
             cells = [str(f), "0"]
             for cname in cols:
-                j = cname.split(":")[1]
+                sname, j = cname.split(":")
                 if cname.startswith("Visitor:"):
-                    pv = Rv.T @ (joints_world[j] + np.array([9.0, 9.0, 0]) - tv) * 1000.0
+                    pv = Rv.T @ (joints_per_person[0][j] + np.array([9.0, 9.0, 0]) - tv) * 1000.0
                     cells += [fmt % x for x in pv]
                     continue
+                joints_world = joints_per_person[by_name[sname]]
                 present = t >= t_appear and j in joints_world
                 if present and drop > 0 and rng.random() < drop:
                     present = False
@@ -527,13 +579,16 @@ def main():
             fh.write(text)
 
     os.makedirs(os.path.join(out, "vicon"))
-    surf = joint_surface()
-    surf["LASI"] = np.array([0.12, 0.1, 0.98]); surf["RASI"] = np.array([0.12, -0.1, 0.98])
-    write_csv(os.path.join(out, "vicon", "skeleton.csv"), surf, a.drop)
+    surfs = []
+    for off, yaw in persons:
+        surf = joint_surface(off, yaw)
+        surf["LASI"] = place([0.12, 0.1, 0.98], off, yaw); surf["RASI"] = place([0.12, -0.1, 0.98], off, yaw)
+        surfs.append(surf)
+    write_csv(os.path.join(out, "vicon", "skeleton.csv"), surfs, a.drop)
 
     # ---- per-view images (encoded once; static scene)
     enc = {}
-    for k in range(4):
+    for k in range(NK):
         for pres in (0, 1):
             raw = raw_from_m(R["depth%d_%d" % (k, pres)])
             if a.invalid_cols:
@@ -543,7 +598,7 @@ def main():
             rgb = R["rgb%d_%d" % (k, pres)]
             enc[("c", k, pres)] = bayer_bytes(rgb) if a.color == "bayer_grbg" else ppm_bytes(rgb)
             lab = R["label%d_%d" % (k, pres)]
-            enc[("l", k, pres)] = b"P5 640 480 255\n" + lab.astype(np.uint8).tobytes()
+            enc[("l", k, pres)] = b"P5 %d %d 255\n" % (W, H) + lab.astype(np.uint8).tobytes()
 
     # ---- foreground-only
     if a.foreground:
@@ -563,8 +618,8 @@ def main():
         view = np.concatenate([c[2] for c in clouds])
         body = pcd_bytes(xyz, rgbu, view, a.foreground, a.pcd_compressed, a.pcd_padded)
         for i in range(n_frames):
-            ts = [streams[k][0][i] for k in range(4)]
-            t = sum(ts) / 4
+            ts = [streams[k][0][i] for k in range(NK)]
+            t = sum(ts) / NK
             if t < t_appear:
                 if a.fg_empty:
                     with open(os.path.join(out, "foreground", "f-%f.pcd" % t), "wb") as fh:
@@ -578,7 +633,7 @@ def main():
     offsets = [123456789, 987654321, 3000000000, 42]
     if a.wrap:
         offsets = [2 ** 32 - int(DEV_HZ * (0.9 + 0.2 * k)) for k in range(4)]
-    for k in range(4):
+    for k in range(NK):
         kd = os.path.join(out, "kinect%d" % k)
         os.makedirs(kd)
         dt, ct = streams[k]
@@ -621,7 +676,8 @@ def main():
         with open(os.path.join(out, "kinect0", "thumbs.db"), "wb") as fh:
             fh.write(b"\0" * 10)
     if a.truth:
-        write_csv(os.path.join(out, "truth", "joints.csv"), joint_centres(), 0.0)
+        write_csv(os.path.join(out, "truth", "joints.csv"),
+                  [joint_centres(off, yaw) for off, yaw in persons], 0.0)
 
 
 if __name__ == "__main__":

@@ -5,10 +5,12 @@
 // puts its hands, feet and joints where the Vicon has them.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include "mkpose/eval/json.h"
 #include "sequences.h"
@@ -27,6 +29,8 @@ struct Variant {
   // (--drop 0.2): summary.json counts what it did not evaluate.
   bool vicon_partial = false;
   bool vicon_gaps = false;
+  // sequence.yml's subjects (the writer's --subjects), each checked on its own.
+  std::vector<std::string> subjects = {"Worker1"};
 };
 void PrintTo(const Variant& v, std::ostream* os) { *os << v.name; }
 
@@ -60,24 +64,32 @@ TEST_P(Conformance, InfoAndRunReadTheSequence) {
       << text;
   fs::remove_all(seq);
 
-  // The person stands from 1.2 s of the 2.6 s on: about 40 of the 78 frame
-  // sets (fewer where the variant drops frames); it must be tracked in most.
+  // The people stand from 1.2 s of the 2.6 s on: about 40 of the 78 frame
+  // sets (fewer where the variant drops frames); each must be tracked, as
+  // itself, in most.
   const auto frames = ReadCsv(out / "frames.csv");
-  const int status = Column(frames[0], "status");
-  int tracked = 0;
-  for (size_t r = 1; r < frames.size(); ++r) tracked += frames[r][status] == "tracked";
-  EXPECT_GE(tracked, 25) << v.name;
+  const int status = Column(frames[0], "status"),
+            frame_subject = Column(frames[0], "subject");
+  for (const std::string& name : v.subjects) {
+    int tracked = 0;
+    for (size_t r = 1; r < frames.size(); ++r)
+      tracked += frames[r][status] == "tracked" && frames[r][frame_subject] == name;
+    EXPECT_GE(tracked, 25) << v.name << " " << name;
+  }
 
-  // Worker1's hands, feet and all joints within 10 cm of the Vicon at the
-  // median (its markers are half a segment width off the bone, 3.5 cm at the
-  // hands): a wrong unit, axis, transform or left/right is metres off.
+  // Each subject's hands, feet and all joints within 10 cm of its Vicon at
+  // the median (the markers are half a segment width off the bone, 3.5 cm at
+  // the hands): a wrong unit, axis, transform, left/right or subject is
+  // metres off (two people stand 1.5 m apart).
   const auto joints = ReadCsv(out / "joints.csv");
   const int subject = Column(joints[0], "subject"), joint = Column(joints[0], "joint"),
             median = Column(joints[0], "median_m"),
             truth_median = Column(joints[0], "truth_median_m");
   int checked = 0;
   for (size_t r = 1; r < joints.size(); ++r) {
-    if (joints[r][subject] != "Worker1") continue;
+    if (std::find(v.subjects.begin(), v.subjects.end(), joints[r][subject]) ==
+        v.subjects.end())
+      continue;
     const std::string& j = joints[r][joint];
     if (j != "LHand" && j != "RHand" && j != "LFoot" && j != "RFoot" && j != "All")
       continue;
@@ -89,7 +101,7 @@ TEST_P(Conformance, InfoAndRunReadTheSequence) {
     }
     ++checked;
   }
-  EXPECT_EQ(checked, 5) << v.name;
+  EXPECT_EQ(checked, 5 * static_cast<int>(v.subjects.size())) << v.name;
 
   const Json missing = ReadJsonFile(out / "summary.json")["vicon_not_evaluated"];
   const double frame_sets = missing["frame_sets"].AsNumber(),
@@ -133,6 +145,19 @@ INSTANTIATE_TEST_SUITE_P(
         // a uint8 view, empty clouds before the person appears.
         Variant{"foreground_u1",
                 "--foreground U1 --pcd-padded --pcd-compressed --fg-empty", false},
+        // Two people (1.5 m apart, the second turned 90 degrees) named Alice
+        // and P_02 with P_02's columns first in both CSVs, three Kinects,
+        // 320x240 packed depth and labels, 1280x1024 Bayer colour (the
+        // Kinect's high-resolution mode), CRLF CSVs and keys in another order.
+        Variant{
+            "two_people_3k_sizes",
+            "--truth --persons 2 --kinects 3 --depth-size 320x240 --depth raw11_packed "
+            "--color-size 1280x1024 --subjects Alice,P_02 --csv-subject-order 1,0 --crlf "
+            "--shuffle",
+            true,
+            false,
+            false,
+            {"Alice", "P_02"}},
         // Foreground-only: binary PCDs with a float view.
         Variant{"foreground_f4", "--foreground F4", false}),
     [](const ::testing::TestParamInfo<Variant>& info) {
