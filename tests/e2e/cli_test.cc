@@ -227,6 +227,22 @@ TEST(RunCli, AnInterruptedRunOrSweepLeavesNothing) {
   EXPECT_TRUE(left.empty()) << left.front();
 }
 
+// "--out dir/" (a shell's completion adds the slash) names dir: DIR.partial
+// is its sibling, and the finished folder is dir itself.
+TEST(RunCli, OutWithATrailingSlashNamesTheFolder) {
+  const fs::path seq = SyntheticSequence("tpose", 1.0);
+  const fs::path out = Scratch("trailing_slash");
+  std::string text;
+  ASSERT_EQ(RunMkpose("run " + seq.string() + " --out " + out.string() +
+                          "/ --quiet --threads 1 --set eval.max_frame_sets=3",
+                      &text),
+            0)
+      << text;
+  EXPECT_TRUE(fs::exists(out / "summary.json"));
+  EXPECT_FALSE(fs::exists(out / ".partial"));
+  EXPECT_FALSE(fs::exists(out.string() + ".partial"));
+}
+
 TEST(RunCli, WritesACompleteResultsFolder) {
   const fs::path seq = SyntheticSequence("tpose", 1.0);
   const fs::path out = Scratch("complete");

@@ -113,10 +113,20 @@ bool IsWithin(const fs::path& inner, const fs::path& outer) {
   return true;
 }
 
+// "dir/" names dir: without the trailing separator DIR.partial is dir's
+// sibling, not a hidden ".partial" inside it that Finish() could not rename.
+fs::path NamedFolder(const fs::path& dir) {
+  fs::path out = dir.lexically_normal();
+  if (out.filename().empty() && out.has_parent_path() && out != out.root_path())
+    out = out.parent_path();
+  return out;
+}
+
 }  // namespace
 
-ResultsWriter::ResultsWriter(const fs::path& dir, const ResultsHeader& header, bool overwrite)
-    : dir_(dir), partial_(dir.string() + ".partial"), header_(header) {
+ResultsWriter::ResultsWriter(const fs::path& dir, const ResultsHeader& header,
+                             bool overwrite)
+    : dir_(NamedFolder(dir)), partial_(dir_.string() + ".partial"), header_(header) {
   for (const auto& s : header.subjects) Subject(s);
   std::error_code ec;
   if (!header.sequence_path.empty() && IsWithin(header.sequence_path, dir_))

@@ -498,7 +498,9 @@ RunSummary RunSequence(const fs::path& sequence, const fs::path& out,
   }
   if (run_options.progress) progress.Finish();
   // (Only where a posture could be had: not with --until before it.)
-  if (!views_written && run_options.view_frame_set != -1 && options.until == "all")
+  // (Nor when eval.max_frame_sets stopped the run before the frame set.)
+  if (!views_written && run_options.view_frame_set != -1 && options.until == "all" &&
+      !(run_options.max_frame_sets > 0 && n <= view_target))
     LogWarning("views/ not written: no frame set from " + std::to_string(view_target) +
                " on had a posture (eval.view_frame_set = " +
                std::to_string(run_options.view_frame_set) + ", " + std::to_string(n) +
