@@ -40,7 +40,6 @@ int main(int argc, char** argv) {
   // SIGXFSZ, leaving DIR.partial/ behind; ignored, the write fails with EFBIG
   // like one on a full disk, and the writers report it and clean up.
   std::signal(SIGXFSZ, SIG_IGN);
-  mkpose::InstallInterruptHandlers();
   if (argc < 2) {
     PrintUsage(stderr);
     return 2;
@@ -54,6 +53,10 @@ int main(int argc, char** argv) {
     std::printf("mkpose %s\n", MKPOSE_VERSION_STRING);
     return 0;
   }
+  // The long passes that write a folder stop cleanly on Ctrl-C (they check
+  // between frame sets); the others keep the default, stopping at once.
+  if (name == "run" || name == "synth" || name == "sweep")
+    mkpose::InstallInterruptHandlers();
   for (const auto& c : kCommands) {
     if (name != c.name) continue;
     try {
