@@ -243,6 +243,36 @@ TEST(RunCli, OutWithATrailingSlashNamesTheFolder) {
   EXPECT_FALSE(fs::exists(out.string() + ".partial"));
 }
 
+// A sweep checks every point's options before it makes its folder or starts
+// a run, and a --best figure no point has is an error, not exit 0.
+TEST(SweepCli, BadPointsAndAnUnknownBestAreErrors) {
+  const fs::path seq = SyntheticSequence("tpose", 1.0);
+  const fs::path out = Scratch("sweep_checks");
+  const std::string base =
+      "sweep " + seq.string() + " --jobs 1 --quiet --out " + out.string();
+  std::string text;
+  EXPECT_EQ(RunMkpose(base + " --grid no.such.key=1,2", &text), 1);
+  EXPECT_NE(text.find("grid point 0000 (no.such.key=1): unknown option 'no.such.key'"),
+            std::string::npos)
+      << text;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_EQ(RunMkpose(base + " --grid cloud.voxel.leaf_size_m=0.03,-1", &text), 1);
+  EXPECT_NE(text.find("grid point 0001 (cloud.voxel.leaf_size_m=-1): invalid option: "
+                      "cloud.voxel.leaf_size_m = -1 must be >= 1e-4"),
+            std::string::npos)
+      << text;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_EQ(
+      RunMkpose(base + " --grid cloud.voxel.leaf_size_m=0.03 --set eval.max_frame_sets=2 "
+                       "--best no.such.figure:min",
+                &text),
+      1);
+  EXPECT_NE(text.find("--best no.such.figure:min: no point has this figure"),
+            std::string::npos)
+      << text;
+  EXPECT_TRUE(fs::exists(out / "sweep.csv"));  // the tables are written all the same
+}
+
 TEST(RunCli, WritesACompleteResultsFolder) {
   const fs::path seq = SyntheticSequence("tpose", 1.0);
   const fs::path out = Scratch("complete");

@@ -6,10 +6,13 @@
 #include <sstream>
 #include <thread>
 
+#include "mkpose/eval/run_sequence.h"
 #include "mkpose/eval/sweep.h"
 #include "mkpose/exe/command.h"
+#include "mkpose/pipeline/processor.h"
 #include "mkpose/util/error.h"
 #include "mkpose/util/log.h"
+#include "mkpose/util/options.h"
 
 namespace fs = std::filesystem;
 
@@ -65,6 +68,41 @@ int ParseJobs(const std::string& s) {
   return static_cast<int>(v);
 }
 
+// Every point's options as mkpose run will take them (the fixed --set, then
+// the point's settings), checked before the sweep makes its folder or starts
+// a run: an unknown key or a value that fails a check names the point, where
+// it used to fail in the first run that met it (and its folder then blocked
+// the corrected grid as "a different sweep").
+void CheckPoints(const std::vector<GridAxis>& axes,
+                 const std::vector<std::string>& fixed) {
+  for (const SweepPoint& p : ExpandGrid(axes)) {
+    PipelineOptions options;
+    RunOptions run_options;
+    OptionRegistry& registry = options.registry();
+    run_options.Register(&registry, "eval.");
+    registry.AddCheck(
+        [&run_options](std::string* why) { return run_options.Check(why); });
+    std::string settings;
+    for (const auto& [key, value] : p.settings)
+      settings += (settings.empty() ? "" : " ") + key + "=" + value;
+    try {
+      for (const std::string& s : fixed) registry.SetAssignment(s);
+      for (const auto& [key, value] : p.settings) registry.Set(key, value);
+      registry.CheckAll();
+    } catch (const OptionError& e) {
+      throw OptionError("grid point " + p.id + " (" + settings + "): " + e.what());
+    }
+  }
+}
+
+// --best names a figure no point has (a typo, or a block that is null):
+// the sweep's tables are written, but the question it was asked has no answer.
+void RequireBest(const SweepResult& r, const std::string& figure) {
+  if (r.best < 0)
+    throw OptionError("--best " + figure +
+                      ": no point has this figure (sweep.csv's columns are the figures)");
+}
+
 void PrintTable(const fs::path& dir, const SweepResult& r) {
   std::ifstream in(dir / "sweep.csv");
   std::ostringstream s;
@@ -93,6 +131,7 @@ int RunSweep(int argc, char** argv) {
     if (!args.Positional().empty()) throw UsageError("--collect DIR takes no SEQUENCE");
     const SweepResult r = CollectSweep(collect, options.best_figure);
     PrintTable(collect, r);
+    RequireBest(r, options.best_figure);
     return 0;
   }
   std::vector<GridAxis> axes;
@@ -139,6 +178,12 @@ int RunSweep(int argc, char** argv) {
     options.sequences.push_back(absolute);
   }
 
+  if (runner.empty()) {  // mkpose run itself: its options are known here
+    std::vector<std::string> fixed;
+    for (size_t i = 0; i + 1 < options.extra_args.size(); ++i)
+      if (options.extra_args[i] == "--set") fixed.push_back(options.extra_args[i + 1]);
+    CheckPoints(axes, fixed);
+  }
   if (emitting) {
     const int lines = EmitSweepJobs(options, axes, emit);
     std::printf(
@@ -148,6 +193,7 @@ int RunSweep(int argc, char** argv) {
   }
   const SweepResult r = RunSweepGrid(options, axes);
   PrintTable(options.out_dir, r);
+  RequireBest(r, options.best_figure);
   return 0;
 }
 
