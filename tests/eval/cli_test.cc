@@ -177,6 +177,29 @@ TEST_F(Cli, ReportWritesReportMdAndRefusesIncompleteFolders) {
   EXPECT_EQ(Mkpose("report").status, 2);
 }
 
+// A bad --beside or --labels is found before report.md is touched, and
+// report.md is replaced whole (no report.md.tmp left).
+TEST_F(Cli, ReportChecksItsOptionsBeforeWriting) {
+  fs::path root = ScratchDir("cli_report_options");
+  WriteFixtureResults(root / "run", FixtureSpec());
+  WriteFixtureResults(root / "other", FixtureSpec());
+  const std::string before = ReadAll(root / "run" / "report.md");
+  Output o =
+      Mkpose("report --no-plots " + Q(root / "run") + " --beside " + Q(root / "none"));
+  EXPECT_EQ(o.status, 1);
+  EXPECT_NE(o.text.find("no such results folder"), std::string::npos) << o.text;
+  EXPECT_EQ(o.text.find("0.149"), std::string::npos) << "tables printed before the check";
+  o = Mkpose("report --no-plots " + Q(root / "run") + " --beside " + Q(root / "other") +
+             " --labels onlyone");
+  EXPECT_EQ(o.status, 2);
+  EXPECT_EQ(ReadAll(root / "run" / "report.md"), before);
+  o = Mkpose("report --no-plots " + Q(root / "run") + " --beside " + Q(root / "other") +
+             " --labels A,B");
+  EXPECT_EQ(o.status, 0) << o.text;
+  EXPECT_NE(ReadAll(root / "run" / "report.md").find("## Beside B"), std::string::npos);
+  EXPECT_FALSE(fs::exists(root / "run" / "report.md.tmp"));
+}
+
 TEST_F(Cli, SweepRunsEmitsAndCollects) {
   fs::path root = ScratchDir("cli_sweep");
   fs::create_directories(root / "seq");

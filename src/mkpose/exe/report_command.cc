@@ -1,11 +1,13 @@
 // mkpose report RESULTS [--no-plots] [--beside OTHER [--labels A,B]]
 #include <cstdio>
 #include <fstream>
+#include <optional>
 
 #include "mkpose/eval/compare.h"
 #include "mkpose/eval/report.h"
 #include "mkpose/exe/command.h"
 #include "mkpose/util/error.h"
+#include "mkpose/util/file.h"
 
 namespace mkpose {
 
@@ -44,6 +46,20 @@ int RunReport(int argc, char** argv) {
   const std::vector<std::string> positional = args.Positional();
   if (positional.size() != 1) throw UsageError("expected exactly one RESULTS folder");
   const ResultsFolder results = ReadResultsFolder(positional[0], ResultsNeed::kFull);
+  // Everything --beside and --labels need is read and checked before a table
+  // is printed or report.md touched: a bad one leaves the folder as it was.
+  std::string a = results.dir.filename().string(), b;
+  std::optional<ResultsFolder> other;
+  if (has_beside) {
+    other = ReadResultsFolder(beside, ResultsNeed::kTables);
+    b = other->dir.filename().string();
+    if (has_labels) {
+      const size_t comma = labels.find(',');
+      if (comma == std::string::npos) throw UsageError("--labels takes A,B");
+      a = labels.substr(0, comma);
+      b = labels.substr(comma + 1);
+    }
+  }
   for (const ReportTable& t : ReportTables(results))
     std::printf("%s\n", RenderText(t).c_str());
   std::fflush(stdout);
@@ -52,27 +68,28 @@ int RunReport(int argc, char** argv) {
       no_plots ? ExistingPlots(results.dir) : DrawPlots(results.dir, PlotOptions());
   for (const std::string& s : notes.skipped) std::printf("plot skipped: %s\n", s.c_str());
   const std::filesystem::path md = results.dir / "report.md";
-  {
-    std::ofstream out(md, std::ios::binary | std::ios::trunc);
-    out << ReportMarkdown(results, notes);
-    if (has_beside) {
-      // The runs side by side (issue 6: MVS on and off on the same sequence).
-      const ResultsFolder other = ReadResultsFolder(beside, ResultsNeed::kTables);
-      std::string a = results.dir.filename().string(), b = other.dir.filename().string();
-      if (has_labels) {
-        const size_t comma = labels.find(',');
-        if (comma == std::string::npos) throw UsageError("--labels takes A,B");
-        a = labels.substr(0, comma);
-        b = labels.substr(comma + 1);
-      }
-      CompareOptions co;
-      const CompareResult cmp = CompareResults(other, results, co);
-      out << "\n## Beside " << b << " (`" << other.dir.string() << "`)\n\n"
-          << FormatCompareMarkdown(cmp, b, a, false) << "\n";
-      for (const std::string& w : cmp.warnings) out << "- note: " << w << "\n";
-    }
-    out.flush();
-    if (!out) throw InputError(md, "cannot be written");
+  std::string text = ReportMarkdown(results, notes);
+  if (other) {
+    // The runs side by side (issue 6: MVS on and off on the same sequence).
+    CompareOptions co;
+    const CompareResult cmp = CompareResults(*other, results, co);
+    text += "\n## Beside " + b + " (`" + other->dir.string() + "`)\n\n" +
+            FormatCompareMarkdown(cmp, b, a, false) + "\n";
+    for (const std::string& w : cmp.warnings) text += "- note: " + w + "\n";
+  }
+  // Whole or not at all: written beside it, then renamed over it.
+  const std::filesystem::path tmp = md.string() + ".tmp";
+  std::error_code ec;
+  try {
+    WriteText(tmp, text);
+  } catch (...) {
+    std::filesystem::remove(tmp, ec);
+    throw;
+  }
+  std::filesystem::rename(tmp, md, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw InputError(md, "cannot be written");
   }
   std::printf("wrote %s (%zu plots in %s)\n", md.string().c_str(), notes.written.size(),
               (results.dir / "plots").string().c_str());
