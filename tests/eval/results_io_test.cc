@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <iterator>
+#include <sstream>
 
 #include "mkpose/util/error.h"
 #include "results_fixture.h"
@@ -109,6 +111,32 @@ TEST(ResultsIo, RefusesMalformedFiles) {
   WriteFixtureResults(root / "d", spec);
   std::ofstream(root / "d" / "config.yml", std::ios::app) << "garbage line\n";
   EXPECT_NE(ErrorOf(root / "d").find("config.yml: line"), std::string::npos);
+  // frames.csv cut inside its header (no rows, no ms_total), or with a frame
+  // set that is no number: refused, not read as a run without latencies.
+  WriteFixtureResults(root / "e", spec);
+  std::ofstream(root / "e" / "frames.csv") << "frame_set,time_s,time_spread_s,views,"
+                                              "foreground_points,cloud_points,clusters,"
+                                              "humans,subject,track,status,blob_po";
+  EXPECT_NE(ErrorOf(root / "e").find("frames.csv: no column 'ms_total'"),
+            std::string::npos)
+      << ErrorOf(root / "e");
+  WriteFixtureResults(root / "f", spec);
+  {
+    std::ifstream in(root / "f" / "frames.csv");
+    std::string header, first, rest((std::istreambuf_iterator<char>(in)), {});
+    std::istringstream lines(rest);
+    std::getline(lines, header);
+    std::getline(lines, first);
+    std::string tail((std::istreambuf_iterator<char>(lines)), {});
+    in.close();
+    std::ofstream(root / "f" / "frames.csv")
+        << header << "\n"
+        << "zz" << first.substr(first.find(',')) << "\n"
+        << tail;
+  }
+  EXPECT_NE(ErrorOf(root / "f").find("line 2 column 'frame_set': 'zz' is not a number"),
+            std::string::npos)
+      << ErrorOf(root / "f");
 }
 
 }  // namespace

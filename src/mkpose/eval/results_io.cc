@@ -293,8 +293,19 @@ ResultsFolder ReadResultsFolder(const fs::path& dir_in, ResultsNeed need) {
   optional("graph.csv", &r.graph, &r.has_graph);
   optional("labels.csv", &r.labels, &r.has_labels);
   if (r.has_frames) {
-    r.frames.RequireColumn("frame_set");
+    // Its first, a middle and its last column: a header cut short lacks them.
+    const int frame_set = r.frames.RequireColumn("frame_set");
     r.frames.RequireColumn("subject");
+    r.frames.RequireColumn("status");
+    r.frames.RequireColumn("ms_total");
+    for (size_t row = 0; row < r.frames.rows.size(); ++row) {
+      const double f = r.frames.Number(row, frame_set);
+      if (!(f >= 0 && std::floor(f) == f))
+        throw InputError(r.frames.file,
+                         "line " + std::to_string(row + 2) + " column 'frame_set': '" +
+                             r.frames.rows[row][static_cast<size_t>(frame_set)] +
+                             "' is not a frame set number");
+    }
   }
   r.has_views = fs::is_directory(dir / "views");
   return r;
