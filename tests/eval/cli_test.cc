@@ -90,6 +90,9 @@ TEST_F(Cli, CompareExitCodes) {
   EXPECT_NE(o.text.find("| figure | MVS on | MVS off | delta | verdict |"),
             std::string::npos);
   // Usage and bad input.
+  EXPECT_EQ(Mkpose("compare --labels a,b,c " + Q(root / "base") + " " + Q(root / "same"))
+                .status,
+            2);  // three names are not two
   EXPECT_EQ(Mkpose("compare " + Q(root / "base")).status, 2);
   EXPECT_EQ(Mkpose("compare --bogus " + Q(root / "base") + " " + Q(root / "same")).status,
             2);
@@ -193,6 +196,9 @@ TEST_F(Cli, ReportChecksItsOptionsBeforeWriting) {
              " --labels onlyone");
   EXPECT_EQ(o.status, 2);
   EXPECT_EQ(ReadAll(root / "run" / "report.md"), before);
+  o = Mkpose("report --no-plots " + Q(root / "run") + " --beside " + Q(root / "other") +
+             " --labels A,B,C");
+  EXPECT_EQ(o.status, 2);  // three names are not two
   o = Mkpose("report --no-plots " + Q(root / "run") + " --beside " + Q(root / "other") +
              " --labels A,B");
   EXPECT_EQ(o.status, 0) << o.text;

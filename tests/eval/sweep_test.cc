@@ -53,7 +53,8 @@ TEST(Sweep, ParsesListsAndRanges) {
   EXPECT_EQ(ParseGridSpec("mode=fast").values, (std::vector<std::string>{"fast"}));
   EXPECT_EQ(ParseGridSpec("t=12:30").values,
             (std::vector<std::string>{"12:30"}));  // not a range
-  for (const char* bad : {"x", "=1", "x=", "x=1,,2", "x=0:1:0", "x=1:0:0.5", "x=0:1:-1"})
+  for (const char* bad :
+       {"x", "=1", "x=", "x=1,,2", "x=0:1:0", "x=1:0:0.5", "x=0:1:-1", "x=0.02,0.02"})
     EXPECT_THROW(ParseGridSpec(bad), UsageError) << bad;
 }
 

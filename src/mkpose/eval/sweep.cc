@@ -399,6 +399,9 @@ GridAxis ParseGridSpec(const std::string& spec) {
     size_t c = rhs.find(',', start);
     std::string v = rhs.substr(start, c == std::string::npos ? c : c - start);
     if (v.empty()) throw UsageError("--grid " + spec + ": an empty value");
+    for (const std::string& seen : axis.values)  // the same point twice
+      if (seen == v)
+        throw UsageError("--grid " + spec + ": the value " + v + " is given twice");
     axis.values.push_back(v);
     if (c == std::string::npos) break;
     start = c + 1;

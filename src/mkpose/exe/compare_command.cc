@@ -81,7 +81,8 @@ int RunCompare(int argc, char** argv) {
   std::string bl = name_of(base_dir), cl = name_of(cand_dir);
   if (have_labels) {
     const size_t comma = labels.find(',');
-    if (comma == std::string::npos) throw UsageError("--labels needs two names: A,B");
+    if (comma == std::string::npos || labels.find(',', comma + 1) != std::string::npos)
+      throw UsageError("--labels needs two names: A,B");
     bl = labels.substr(0, comma);
     cl = labels.substr(comma + 1);
   }

@@ -55,7 +55,8 @@ int RunReport(int argc, char** argv) {
     b = other->dir.filename().string();
     if (has_labels) {
       const size_t comma = labels.find(',');
-      if (comma == std::string::npos) throw UsageError("--labels takes A,B");
+      if (comma == std::string::npos || labels.find(',', comma + 1) != std::string::npos)
+        throw UsageError("--labels takes A,B");
       a = labels.substr(0, comma);
       b = labels.substr(comma + 1);
     }
