@@ -2,10 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <iterator>
 #include <sstream>
 
+#include "mkpose/eval/json.h"
 #include "mkpose/util/error.h"
 #include "results_fixture.h"
 
@@ -137,6 +139,24 @@ TEST(ResultsIo, RefusesMalformedFiles) {
   EXPECT_NE(ErrorOf(root / "f").find("line 2 column 'frame_set': 'zz' is not a number"),
             std::string::npos)
       << ErrorOf(root / "f");
+  // A figure that is text is a damaged summary.json, not "not evaluated".
+  WriteFixtureResults(root / "g", spec);
+  const ResultsFolder g = ReadResultsFolder(root / "g", ResultsNeed::kTables);
+  ResultsFolder damaged = g;
+  damaged.summary = ParseJson("{\"error_vicon_m\": {\"median\": \"abc\"}, \"fps\": null}",
+                              root / "g" / "summary.json");
+  try {
+    damaged.Figure("error_vicon_m.median");
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(
+        std::string(e.what()).find("\"error_vicon_m.median\" is text, not a number"),
+        std::string::npos)
+        << e.what();
+  }
+  EXPECT_TRUE(std::isnan(damaged.Figure("fps")));  // null: not evaluated
+  EXPECT_TRUE(std::isnan(damaged.Figure("no.such")));
+  EXPECT_FALSE(std::isnan(g.Figure("error_vicon_m.median")));
 }
 
 }  // namespace

@@ -175,6 +175,12 @@ ResultsConfig ParseResultsConfig(const std::string& text, const fs::path& name) 
 
 double ResultsFolder::Figure(const std::string& dotted) const {
   const Json* j = FindDotted(summary, dotted);
+  // A figure mkpose did not evaluate is absent or null; text or a bool where
+  // a number belongs is a damaged file, not "not evaluated".
+  if (j != nullptr && (j->is_string() || j->is_bool()))
+    throw InputError(dir / "summary.json", "\"" + dotted + "\" is " +
+                                               (j->is_string() ? "text" : "a bool") +
+                                               ", not a number");
   if (j == nullptr || !j->is_number()) return NAN;
   return j->AsNumber();
 }
