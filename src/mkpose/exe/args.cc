@@ -34,6 +34,14 @@ bool Args::Value(const std::string& key, std::string* value) {
   return true;
 }
 
+void SplitLabels(const std::string& labels, std::string* a, std::string* b) {
+  const size_t comma = labels.find(',');
+  if (comma == std::string::npos || labels.find(',', comma + 1) != std::string::npos)
+    throw UsageError("--labels '" + labels + "' needs two names: A,B");
+  *a = labels.substr(0, comma);
+  *b = labels.substr(comma + 1);
+}
+
 std::vector<std::string> Args::Values(const std::string& key) {
   std::vector<std::string> out;
   for (size_t i = 0; i < args_.size(); ++i) {

@@ -37,6 +37,10 @@ class Args {
   bool help_ = false;
 };
 
+// "--labels A,B" of compare and report: the two column names, or UsageError
+// naming the option when the text is not exactly two names.
+void SplitLabels(const std::string& labels, std::string* a, std::string* b);
+
 int RunInfo(int argc, char** argv);
 int RunSynth(int argc, char** argv);
 int RunRun(int argc, char** argv);

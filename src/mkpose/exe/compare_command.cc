@@ -79,13 +79,7 @@ int RunCompare(int argc, char** argv) {
     return (n.has_filename() ? n : n.parent_path()).filename().string();
   };
   std::string bl = name_of(base_dir), cl = name_of(cand_dir);
-  if (have_labels) {
-    const size_t comma = labels.find(',');
-    if (comma == std::string::npos || labels.find(',', comma + 1) != std::string::npos)
-      throw UsageError("--labels needs two names: A,B");
-    bl = labels.substr(0, comma);
-    cl = labels.substr(comma + 1);
-  }
+  if (have_labels) SplitLabels(labels, &bl, &cl);
   const bool base_set = IsResultsSet(base_dir), cand_set = IsResultsSet(cand_dir);
   if (base_set != cand_set)
     throw InputError(base_set ? base_dir : cand_dir,

@@ -53,13 +53,7 @@ int RunReport(int argc, char** argv) {
   if (has_beside) {
     other = ReadResultsFolder(beside, ResultsNeed::kTables);
     b = other->dir.filename().string();
-    if (has_labels) {
-      const size_t comma = labels.find(',');
-      if (comma == std::string::npos || labels.find(',', comma + 1) != std::string::npos)
-        throw UsageError("--labels takes A,B");
-      a = labels.substr(0, comma);
-      b = labels.substr(comma + 1);
-    }
+    if (has_labels) SplitLabels(labels, &a, &b);
   }
   for (const ReportTable& t : ReportTables(results))
     std::printf("%s\n", RenderText(t).c_str());
