@@ -6,6 +6,7 @@
 
 #include "mkpose/eval/json.h"
 #include "mkpose/eval/report.h"
+#include "mkpose/eval/results_io.h"
 #include "mkpose/geodesic/landmarks.h"
 #include "mkpose/util/error.h"
 #include "mkpose/util/file.h"
@@ -91,14 +92,6 @@ std::array<StreamingStats, kNumStages> ResultsWriter::MakeStageStats() {
 
 namespace {
 
-// A folder mkpose run wrote: its first file (config.yml) and its last
-// (summary.json). --overwrite replaces only such a folder, and a DIR.partial
-// is cleared only when it holds nothing or a run's first file.
-bool IsResultsFolder(const fs::path& dir) {
-  return fs::is_regular_file(dir / "config.yml") &&
-         fs::is_regular_file(dir / "summary.json");
-}
-
 // True when `inner` is `outer` or lies inside it (both made absolute, with
 // symbolic links resolved as far as they exist).
 bool IsWithin(const fs::path& inner, const fs::path& outer) {
@@ -136,10 +129,13 @@ ResultsWriter::ResultsWriter(const fs::path& dir, const ResultsHeader& header,
     if (!fs::is_directory(dir_)) throw InputError(dir_, "exists and is not a folder");
     if (!fs::is_empty(dir_) && !overwrite)
       throw InputError(dir_, "exists and is not empty (remove it, or choose another --out)");
-    if (!fs::is_empty(dir_) && !IsResultsFolder(dir_))
+    // Only what mkpose run wrote (results_io's check); a DIR.partial is
+    // cleared below only when it holds nothing or a run's first file.
+    if (!fs::is_empty(dir_) && !IsCompleteResults(dir_))
       throw InputError(dir_,
-                       "is not a results folder (no config.yml and summary.json): "
-                       "--overwrite replaces only what mkpose run wrote");
+                       "is not a results folder (not a complete one: config.yml, "
+                       "joints.csv, summary.json): --overwrite replaces only what mkpose "
+                       "run wrote");
   }
   if (fs::exists(partial_) &&
       !(fs::is_directory(partial_) &&

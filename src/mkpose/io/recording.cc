@@ -231,6 +231,13 @@ fs::path LabelPath(const fs::path& sequence_dir, int kinect,
 // A truth label image (FORMAT.md): 0, or 16 * subject_index + segment with a
 // segment 1..15 of one of the sequence's subjects. Anything else would be
 // scored as some other subject's or no segment, silently.
+// 1 when label v is not 0 or 16 * subject + segment below `limit` (16 *
+// subjects): branch-free, so the whole-image pass vectorises.
+inline unsigned BadLabel(uint8_t v, unsigned limit) {
+  return static_cast<unsigned>(v >= limit) |
+         (static_cast<unsigned>((v & 15) == 0) & static_cast<unsigned>(v != 0));
+}
+
 ImageU8 ReadTruthLabels(const fs::path& file, const SequenceInfo& info) {
   ImageU8 labels = ReadPgm8(file, info.depth_width, info.depth_height);
   const int subjects = static_cast<int>(info.subjects.size());
@@ -238,13 +245,11 @@ ImageU8 ReadTruthLabels(const fs::path& file, const SequenceInfo& info) {
   // bad pixel is looked for only when there is one.
   const unsigned limit = 16u * static_cast<unsigned>(subjects);
   unsigned bad = 0;
-  for (const uint8_t v : labels.data)
-    bad |= static_cast<unsigned>(v >= limit) |
-           (static_cast<unsigned>((v & 15) == 0) & static_cast<unsigned>(v != 0));
+  for (const uint8_t v : labels.data) bad |= BadLabel(v, limit);
   if (bad == 0) return labels;
   for (size_t i = 0; i < labels.data.size(); ++i) {
     const int v = labels.data[i];
-    if (v != 0 && (v % 16 == 0 || v / 16 >= subjects))
+    if (BadLabel(labels.data[i], limit))
       throw InputError(file, "pixel (" + std::to_string(i % labels.width) + ", " +
                                  std::to_string(i / labels.width) + ") has label " +
                                  std::to_string(v) +
