@@ -161,6 +161,77 @@ TEST(Landmarks, CoincidentHandExtremaAreOneHand) {
   EXPECT_EQ(v, (std::array<int, kNumPrimary>{0, -1, 1, 4, 5}));
 }
 
+// Where the hands cross, each hand's prediction (the last posture) lies nearer
+// the other hand's tip: nearness alone swaps them; the vote's labels on the
+// tips keep each with its own hand. An extremum the vote calls an upper arm
+// (an elbow that stuck out while the hand lay on the other arm) is no hand.
+TEST(Landmarks, TrackingWithLabelsKeepsCrossingHandsApart) {
+  // 0 head, 1 the left hand's tip (now on the right, y < 0), 2 the right
+  // hand's, 3 and 4 the feet, 5 a left elbow; 6 and 7 next to tip 1.
+  const std::vector<Eigen::Vector3f> points = {
+      {0, 0, 1.75},         {0.4f, -0.05f, 1.0f}, {0.4f, 0.05f, 1.0f},
+      {0.2f, 0.1f, 0.05f},  {0.2f, -0.1f, 0.05f}, {0.1f, 0.35f, 1.2f},
+      {0.4f, -0.07f, 1.0f}, {0.4f, -0.03f, 1.0f}};
+  const Graph graph = BuildNaiveGraph(points, GraphOptions());  // 5 cm: 1, 6, 7 joined
+  ASSERT_EQ(graph.degree(1), 2);
+  std::array<Eigen::Vector3f, kNumPrimary> predicted = {points[0], points[1], points[2],
+                                                        points[3], points[4]};
+  // The last posture's hands, lagging: each still on its own side of the
+  // midline, nearer the other hand's tip than its own.
+  predicted[kLmLHand] = {0.4f, 0.01f, 1.0f};
+  predicted[kLmRHand] = {0.4f, -0.01f, 1.0f};
+  const std::vector<int> extrema = {0, 1, 2, 3, 4};
+  // Nearness alone: the left label takes the tip nearer its prediction, 2.
+  const auto near = LabelByTracking(points, extrema, predicted, 0.35);
+  EXPECT_EQ(near[kLmLHand], 2);
+  EXPECT_EQ(near[kLmRHand], 1);
+  // The vote calls tip 1 and its neighbours LHand, tip 2 RHand.
+  std::vector<int> labels(points.size(), 0);
+  labels[0] = kHead;
+  labels[1] = labels[6] = labels[7] = kLHand;
+  labels[2] = kRHand;
+  labels[3] = kLShank;  // the segment a foot hangs from: still a foot
+  labels[4] = kRFoot;
+  labels[5] = kLUpperArm;
+  const auto masks = ExtremumLabelMasks(graph, extrema, labels);
+  ASSERT_EQ(masks.size(), extrema.size());
+  const auto with =
+      LabelByTracking(points, extrema, predicted, {0.35, 0.35, 0.35, 0.35, 0.35}, &masks);
+  EXPECT_EQ(with, (std::array<int, kNumPrimary>{0, 1, 2, 3, 4}));
+  // A majority of its neighbourhood decides: tip 1 itself mislabelled RHand
+  // (one vote against two) is still the left hand's.
+  labels[1] = kRHand;
+  EXPECT_EQ(ExtremumLabelMasks(graph, extrema, labels)[1], 1u << kLmLHand);
+  // The elbow in the hand's place: with the veto, no hand takes it.
+  const std::vector<int> elbow = {0, 5, 2, 3, 4};
+  predicted[kLmLHand] = {0.15f, 0.3f, 1.2f};
+  EXPECT_EQ(LabelByTracking(points, elbow, predicted, 0.35)[kLmLHand], 5);
+  const auto elbow_masks = ExtremumLabelMasks(graph, elbow, labels);
+  EXPECT_EQ(elbow_masks[1], 0u);
+  EXPECT_EQ(LabelByTracking(points, elbow, predicted, {0.35, 0.35, 0.35, 0.35, 0.35},
+                            &elbow_masks)[kLmLHand],
+            -1);
+  // The mirrored-limb veto denies a left upper arm's extremum only the right
+  // hand, a right hand's only the left hand, a left shank's only the right foot.
+  const auto mirrored =
+      ExtremumLabelMasks(graph, elbow, labels, ExtremumVeto::kMirroredLimb);
+  EXPECT_EQ(mirrored[1], ((1u << kNumPrimary) - 1) & ~(1u << kLmRHand));
+  EXPECT_EQ(mirrored[2], ((1u << kNumPrimary) - 1) & ~(1u << kLmLHand));
+  EXPECT_EQ(mirrored[3], ((1u << kNumPrimary) - 1) & ~(1u << kLmRFoot));
+  // No labelled point near an extremum, or only another subject's: any label.
+  labels.assign(points.size(), 0);
+  labels[2] = LabelOf(1, kLHand);
+  const auto unlabelled = ExtremumLabelMasks(graph, extrema, labels);
+  for (uint32_t m : unlabelled) EXPECT_EQ(m, (1u << kNumPrimary) - 1);
+  // One label per vertex, one mask per extremum.
+  EXPECT_THROW(ExtremumLabelMasks(graph, extrema, std::vector<int>(3, 0)),
+               std::invalid_argument);
+  const std::vector<uint32_t> short_masks(2, 0);
+  EXPECT_THROW(LabelByTracking(points, extrema, predicted, {0.35, 0.35, 0.35, 0.35, 0.35},
+                               &short_masks),
+               std::invalid_argument);
+}
+
 TEST(Landmarks, SecondaryRingsLieAtTheirJoints) {
   // Offsets from the test body's own segment lengths (s = H / 1.75): hand
   // 0.19 s, forearm 0.26 s, toe-to-ankle ~0.2 s, shank 0.43 s, head top to neck

@@ -174,6 +174,48 @@ TEST(PostureTracker, SurfaceLabelsReachTheTrackingFits) {
   EXPECT_GT(largest_difference, 0.02);
 }
 
+// PostureTrackerOptions::extremum_labels reaches the tracking through
+// Update's labels. Every point labelled the left upper arm: "veto" lets no
+// extremum be a hand, foot or head (too few landmarks, the previous posture
+// kept), "mirror" only denies the right hand (the limb facing the left arm),
+// and "off" ignores the labels, to the bit.
+TEST(PostureTracker, ExtremumLabelsReachTheTracking) {
+  PostureTrackerOptions veto, mirror, off;
+  veto.extremum_labels = "veto";
+  mirror.extremum_labels = "mirror";
+  PostureTracker vetoed(veto), mirrored(mirror), ignored(off), plain(off);
+  const BodyCloud tpose = MakeTestBody(test::TPose(1.75, 0.6));
+  for (PostureTracker* t : {&vetoed, &mirrored, &ignored, &plain})
+    ASSERT_EQ(UpdateWith(t, tpose).status, PostureStatus::kInitialised);
+  for (int k = 1; k <= 3; ++k) {
+    const BodyCloud b = MakeTestBody(test::Wave(k / 3.0, 1.75, 0.6));
+    const Graph g = BuildNaiveGraph(b.points, GraphOptions());
+    const std::vector<int> labels(b.points.size(), LabelOf(0, kLUpperArm));
+    const PostureEstimate v = vetoed.Update(b.points, g, &labels);
+    EXPECT_EQ(v.status, PostureStatus::kLostLandmarks) << k;
+    for (int l = 0; l < kNumPrimary; ++l) EXPECT_EQ(v.primary_vertex[l], -1) << k;
+    const PostureEstimate m = mirrored.Update(b.points, g, &labels);
+    EXPECT_EQ(m.status, PostureStatus::kTracked) << k;
+    EXPECT_EQ(m.primary_vertex[kLmRHand], -1) << k;
+    for (int l : {kLmHead, kLmLHand, kLmLFoot, kLmRFoot})
+      EXPECT_GE(m.primary_vertex[l], 0) << k << " " << PrimaryName(l);
+    const PostureEstimate i = ignored.Update(b.points, g, &labels);
+    const PostureEstimate p = plain.Update(b.points, g);
+    EXPECT_EQ(i.status, PostureStatus::kTracked) << k;
+    EXPECT_EQ(i.primary_vertex, p.primary_vertex) << k;
+    for (int j = 0; j < kNumJoints; ++j) EXPECT_EQ(i.joints[j], p.joints[j]) << k;
+  }
+  PostureTrackerOptions bad;
+  bad.extremum_labels = "nearest";
+  try {
+    PostureTracker{bad};
+    ADD_FAILURE() << "extremum_labels = nearest accepted";
+  } catch (const OptionError& e) {
+    EXPECT_NE(std::string(e.what()).find("extremum_labels"), std::string::npos)
+        << e.what();
+  }
+}
+
 // Occludes the right forearm while it rises, shows it again; returns the
 // right hand's error at the end.
 double OcclusionRun(const PostureTrackerOptions& options, PostureEstimate* last) {

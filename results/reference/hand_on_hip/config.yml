@@ -122,6 +122,7 @@ options:
   posture.min_hand_separation_m: 0.12
   posture.max_root_jump_m: 0.4
   posture.min_geodesic_ratio: 0
+  posture.extremum_labels: off
   mvs.enabled: true
   mvs.search_radius_px: 15
   mvs.px_per_flow_frame: 2

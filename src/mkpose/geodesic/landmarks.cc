@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <stdexcept>
 
 #include "mkpose/geodesic/dijkstra.h"
 #include "mkpose/util/check.h"
@@ -178,13 +179,19 @@ std::array<int, kNumPrimary> LabelByTracking(
 std::array<int, kNumPrimary> LabelByTracking(
     const std::vector<Eigen::Vector3f>& points, const std::vector<int>& extrema,
     const std::array<Eigen::Vector3f, kNumPrimary>& predicted,
-    const std::array<double, kNumPrimary>& max_jump_m) {
+    const std::array<double, kNumPrimary>& max_jump_m,
+    const std::vector<uint32_t>* allowed) {
+  if (allowed != nullptr && allowed->size() != extrema.size())
+    throw std::invalid_argument("LabelByTracking: one allowed mask per extremum");
   const int m = std::min<int>(static_cast<int>(extrema.size()), kNumPrimary);
-  // d[l][e]: distance from label l's prediction to extremum e (e >= m: none).
+  // d[l][e]: distance from label l's prediction to extremum e (e >= m or a
+  // vetoed pairing: beyond the cap, i.e. none).
   double d[kNumPrimary][kNumPrimary];
   for (int l = 0; l < kNumPrimary; ++l)
     for (int e = 0; e < kNumPrimary; ++e)
-      d[l][e] = e < m ? (points[extrema[e]] - predicted[l]).norm() : max_jump_m[l] * 2;
+      d[l][e] = e < m && (allowed == nullptr || ((*allowed)[e] >> l & 1u))
+                    ? (points[extrema[e]] - predicted[l]).norm()
+                    : max_jump_m[l] * 2;
   std::array<int, kNumPrimary> perm, best_perm;
   std::iota(perm.begin(), perm.end(), 0);
   double best = std::numeric_limits<double>::infinity();
@@ -202,6 +209,51 @@ std::array<int, kNumPrimary> LabelByTracking(
     label[l] = e < m && d[l][e] <= max_jump_m[l] ? extrema[e] : -1;
   }
   return label;
+}
+
+namespace {
+// The limb a segment belongs to: 0 left arm, 1 right arm, 2 left leg, 3 right
+// leg, -1 head, trunk or none.
+int LimbOf(int segment) {
+  return segment >= kLUpperArm && segment <= kRFoot ? (segment - kLUpperArm) / 3 : -1;
+}
+}  // namespace
+
+std::vector<uint32_t> ExtremumLabelMasks(const Graph& graph,
+                                         const std::vector<int>& extrema,
+                                         const std::vector<int>& labels,
+                                         ExtremumVeto veto) {
+  if (static_cast<int>(labels.size()) != graph.num_vertices)
+    throw std::invalid_argument("ExtremumLabelMasks: one label per graph vertex");
+  static constexpr std::array<int, kNumPrimary> kOwn = {kHead, kLHand, kRHand, kLFoot,
+                                                        kRFoot};
+  std::vector<uint32_t> masks;
+  masks.reserve(extrema.size());
+  for (int v : extrema) {
+    // Only the blob's own subject's labels (subject 0) count.
+    std::array<int, kNumSegments + 1> count{};
+    auto add = [&](int label) {
+      if (label > 0 && SubjectOfLabel(label) == 0) ++count[SegmentOfLabel(label)];
+    };
+    add(labels[v]);
+    for (int k = graph.offsets[v]; k < graph.offsets[v + 1]; ++k)
+      add(labels[graph.targets[k]]);
+    int label = kNoSegment;
+    for (int s = 1; s <= kNumSegments; ++s)
+      if (count[s] > (label == kNoSegment ? 0 : count[label])) label = s;
+    uint32_t mask = 0;
+    for (int l = 0; l < kNumPrimary; ++l) {
+      bool allowed = label == kNoSegment;
+      if (veto == ExtremumVeto::kOwnSegment)
+        allowed = allowed || label == kOwn[l] || label == ParentSegment(kOwn[l]);
+      else  // kMirroredLimb: the limb facing it across the body, the left for the right
+        allowed = allowed || LimbOf(label) < 0 || LimbOf(kOwn[l]) < 0 ||
+                  LimbOf(label) != (LimbOf(kOwn[l]) ^ 1);
+      if (allowed) mask |= 1u << l;
+    }
+    masks.push_back(mask);
+  }
+  return masks;
 }
 
 void DropCoincidentHands(const std::vector<Eigen::Vector3f>& points,

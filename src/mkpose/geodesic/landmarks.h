@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -119,11 +120,36 @@ bool LabelTPose(const std::vector<Eigen::Vector3f>& points,
 std::array<int, kNumPrimary> LabelByTracking(
     const std::vector<Eigen::Vector3f>& points, const std::vector<int>& extrema,
     const std::array<Eigen::Vector3f, kNumPrimary>& predicted, double max_jump_m);
-// The same with a cap per label (a label lost for a while searches farther).
+// The same with a cap per label (a label lost for a while searches farther),
+// and optionally a veto: bit l of (*allowed)[e] clear means extrema[e] may not
+// take label l (as if it were beyond label l's cap). `allowed` has one mask per
+// extremum (std::invalid_argument otherwise); nullptr: every pairing allowed.
 std::array<int, kNumPrimary> LabelByTracking(
     const std::vector<Eigen::Vector3f>& points, const std::vector<int>& extrema,
     const std::array<Eigen::Vector3f, kNumPrimary>& predicted,
-    const std::array<double, kNumPrimary>& max_jump_m);
+    const std::array<double, kNumPrimary>& max_jump_m,
+    const std::vector<uint32_t>* allowed = nullptr);
+
+// Tracking with the MVS labels (beyond the paper): which primary labels an
+// extremum may take, as LabelByTracking's `allowed` masks. An extremum's label
+// is the most frequent segment among the labelled points of it and its graph
+// neighbours (ties: the lower segment); `labels` holds LabelOf() values, one
+// per graph vertex, the blob's own subject 0 (other subjects' labels do not
+// count; std::invalid_argument when the sizes differ). An extremum with a label
+// may take only the primary labels whose own segment (Head, LHand, RHand,
+// LFoot, RFoot) or its parent (torso, forearm, shank) that label is: a tip the
+// vote calls the right forearm is not the left hand, an elbow the vote calls
+// the left upper arm is no hand at all. An extremum with no labelled point
+// near it may take any.
+// kMirroredLimb vetoes less: only the label of the limb facing the primary's
+// across the body (the right arm's segments for the left hand, the left leg's
+// for the right foot), so an elbow labelled as its own upper arm may still be
+// the hand.
+enum class ExtremumVeto { kOwnSegment, kMirroredLimb };
+std::vector<uint32_t> ExtremumLabelMasks(const Graph& graph,
+                                         const std::vector<int>& extrema,
+                                         const std::vector<int>& labels,
+                                         ExtremumVeto veto = ExtremumVeto::kOwnSegment);
 
 // Tracking: the two hand labels given extrema closer than min_separation_m
 // are one hand seen twice, not two hands: when the hands touch, AGEX can put

@@ -32,6 +32,9 @@ bool PostureTrackerOptions::Check(std::string* why) const {
   MKPOSE_CHECK_OPTION_GT(max_root_jump_m, 0.0);
   MKPOSE_CHECK_OPTION_GE(min_hand_separation_m, 0.0);
   MKPOSE_CHECK_OPTION_LE(min_geodesic_ratio, 1.0);
+  MKPOSE_CHECK_OPTION(extremum_labels == "off" || extremum_labels == "veto" ||
+                          extremum_labels == "mirror",
+                      extremum_labels, "off, veto or mirror");
   return true;
 }
 
@@ -66,6 +69,11 @@ void PostureTrackerOptions::Register(OptionRegistry* r, const std::string& p) {
   r->Add(p + "min_geodesic_ratio", &min_geodesic_ratio,
          "tracking: an extremum's geodesic distance from the centre, at least this "
          "fraction of its label's at the T-pose");
+  r->Add(p + "extremum_labels", &extremum_labels,
+         "tracking: off (nearness to the prediction only, the paper), veto (an extremum "
+         "the MVS labelled takes only the landmark of that segment or of its child) or "
+         "mirror (it takes any but the facing limb's)",
+         {"off", "veto", "mirror"});
 }
 
 const char* PostureStatusName(PostureStatus s) {
@@ -317,8 +325,15 @@ void PostureTracker::Track(const std::vector<Eigen::Vector3f>& points, const Gra
   for (int v : agex.extrema)
     if (agex.centre_distance_m[v] >= options_.min_geodesic_ratio * shortest)
       candidates.push_back(v);
-  std::array<int, kNumPrimary> primary =
-      LabelByTracking(points, candidates, predicted_primary, caps);
+  std::vector<uint32_t> allowed;
+  const bool veto = options_.extremum_labels != "off" && labels != nullptr;
+  if (veto)
+    allowed = ExtremumLabelMasks(graph, candidates, *labels,
+                                 options_.extremum_labels == "veto"
+                                     ? ExtremumVeto::kOwnSegment
+                                     : ExtremumVeto::kMirroredLimb);
+  std::array<int, kNumPrimary> primary = LabelByTracking(
+      points, candidates, predicted_primary, caps, veto ? &allowed : nullptr);
   DropCoincidentHands(points, predicted_primary, options_.min_hand_separation_m,
                       &primary);
   for (int p = 0; p < kNumPrimary; ++p)
