@@ -69,6 +69,15 @@ void BM_PostureUpdateSurfaceRule(benchmark::State& state) {
   o.fit.surface_rule = "surface";
   PostureUpdate(state, o);
 }
+// BM_PostureUpdateSurfaceWrist: the surface term at 2 with the `surface` rule
+// and the wrist pull at 0.5 (the fit of the README's lowest edge figures).
+void BM_PostureUpdateSurfaceWrist(benchmark::State& state) {
+  PostureTrackerOptions o;
+  o.fit.surface_weight = 2;
+  o.fit.surface_rule = "surface";
+  o.fit.wrist_straight_weight = 0.5;
+  PostureUpdate(state, o);
+}
 
 // The whole posture step including the naive graph build.
 void BM_PostureStepWithGraph(benchmark::State& state) {
@@ -117,6 +126,7 @@ void BM_Fit(benchmark::State& state) {
 BENCHMARK(BM_PostureUpdate)->Arg(20)->Arg(25)->Arg(30)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PostureUpdateSurface)->Arg(25)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PostureUpdateSurfaceRule)->Arg(25)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PostureUpdateSurfaceWrist)->Arg(25)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PostureStepWithGraph)->Arg(25)->Arg(30)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PostureInitialise)->Arg(25)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Fit)->Unit(benchmark::kMillisecond);

@@ -455,6 +455,49 @@ TEST(Fit, SurfaceAndLossTermsHaveExactDerivatives) {
     ASSERT_TRUE(std::isfinite(v));
 }
 
+// The surface samples' derivatives by the envelope theorem (the fit's path)
+// against the samples' distances in full Jets, on random postures of a body
+// that is not the model's, both rules, with and without labels: the same
+// residuals to 1e-12 and the same Jacobians to 1e-9 + 1e-7 relative (the
+// full Jets carry t's derivative, multiplied by a derivative that is 0 up to
+// rounding).
+TEST(Fit, EnvelopeSurfaceDerivativesMatchTheFullJets) {
+  const BodyDimensions d = Dims();
+  const std::vector<Eigen::Vector3f> blob = EllipticBody(d, SomePosture());
+  std::vector<int> labels(blob.size());
+  for (size_t i = 0; i < blob.size(); ++i) labels[i] = static_cast<int>(i % 17);  // 0..16
+  const LandmarkTargets t = ExactTargets(d, SomePosture());
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int outside = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    PostureParams q = SomePosture();
+    for (int p = kDofRootRx; p < kNumDof; ++p) q[p] += (trial < 30 ? 0.2 : 0.8) * u(rng);
+    FitOptions o;
+    o.surface_weight = 2;
+    o.surface_rule = trial % 2 ? "surface" : "axis";
+    o.surface_labels = trial % 3 == 0;
+    internal::PostureCost envelope(d, {}, t, o, q, &blob, &labels);
+    internal::PostureCost full = envelope;
+    full.envelope_surface_derivatives = false;
+    const int n = envelope.num_residuals();
+    ceres::AutoDiffCostFunction<internal::PostureCost, ceres::DYNAMIC, kNumDof> fa(
+        new internal::PostureCost(envelope), n),
+        fb(new internal::PostureCost(full), n);
+    std::vector<double> ra, rb, ja, jb;
+    EvaluateCost(fa, q, n, &ra, &ja);
+    EvaluateCost(fb, q, n, &rb, &jb);
+    for (int k = 0; k < n; ++k) {
+      ASSERT_NEAR(ra[k], rb[k], 1e-12) << trial << " residual " << k;
+      outside += k >= n - static_cast<int>(envelope.surface.size()) && ra[k] != 0;
+    }
+    for (size_t k = 0; k < ja.size(); ++k)
+      ASSERT_NEAR(ja[k], jb[k], 1e-9 + 1e-7 * std::abs(jb[k]))
+          << trial << " residual " << k / kNumDof << " dof " << k % kNumDof;
+  }
+  EXPECT_GT(outside, 3000);  // the comparison covers the term
+}
+
 // A blob point between the chest and a forearm lying on it, outside both:
 // nearer the forearm's axis (4 cm radius) but the chest's surface (16 cm).
 // "axis" pulls the forearm onto it (into the chest, where a crossed forearm
@@ -585,6 +628,27 @@ TEST(Fit, WristStraightPullUnfoldsAHandTheRingsDoNotSee) {
   ASSERT_EQ(r1.size(), r0.size() + 2);
   EXPECT_DOUBLE_EQ(r1[r1.size() - 2], q[kDofLWrist]);
   EXPECT_DOUBLE_EQ(r1[r1.size() - 1], q[kDofRWrist]);
+  // Only without the ring: the left wrist (ring lost) is pulled, the right
+  // (ring found) is not, and the count stays. The fold comes out as before.
+  FitOptions ringless = o;
+  ringless.wrist_straight_without_ring_only = true;
+  const std::vector<double> r2 = FitResiduals(d, pairs, t, ringless, start, q);
+  ASSERT_EQ(r2.size(), r1.size());
+  EXPECT_DOUBLE_EQ(r2[r2.size() - 2], q[kDofLWrist]);
+  EXPECT_EQ(r2[r2.size() - 1], 0.0);
+  ASSERT_NE(q[kDofRWrist], 0.0);  // else the comparison says nothing
+  q = start;
+  FitPosture(d, pairs, t, ringless, &q);
+  EXPECT_LT(std::abs(q[kDofLWrist]), 0.2);
+  // With both rings found, nothing pulls: the bent wrist the rings see stays.
+  LandmarkTargets seen = ExactTargets(d, truth);
+  q = truth;
+  FitPosture(d, pairs, seen, ringless, &q);
+  EXPECT_NEAR(q[kDofLWrist], truth[kDofLWrist], 0.02);
+  q = truth;
+  FitPosture(d, pairs, seen, o, &q);
+  EXPECT_LT(std::abs(q[kDofLWrist]), std::abs(truth[kDofLWrist]) - 0.02)
+      << "the unconditional pull should straighten a wrist the rings see bent";
 }
 
 TEST(Fit, SummaryStartsPessimisticAndBadOptionsThrow) {

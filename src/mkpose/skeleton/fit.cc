@@ -54,6 +54,8 @@ void FitOptions::Register(OptionRegistry* r, const std::string& p) {
          "beyond eq. (1): pull of the spine toward straight (0 = paper)");
   r->Add(p + "wrist_straight_weight", &wrist_straight_weight,
          "beyond eq. (1): pull of each wrist toward straight (0 = paper)");
+  r->Add(p + "wrist_straight_without_ring_only", &wrist_straight_without_ring_only,
+         "beyond eq. (1): the wrist pull only on a wrist without its ring landmark");
   r->Add(p + "surface_weight", &surface_weight,
          "beyond eq. (1): pull of blob points outside every capsule on the capsule "
          "surface_rule picks (0 = paper)");

@@ -51,6 +51,12 @@ struct FitOptions {
   // PostureTracker's occlusion test (48 cm off at the end, 4 cm without the
   // pull). 0 = paper.
   double wrist_straight_weight = 0.0;
+  // The wrist pull only where the fit has no wrist landmark (its ring lost or
+  // gated): a found wrist ring with the hand's tip fixes the wrist's angle, so
+  // the pull there only works against a bent wrist (the resting hand of
+  // hand_on_hip); without the ring the hand folds about its tip, which is
+  // what the pull is for. false: the pull on both wrists always.
+  bool wrist_straight_without_ring_only = false;
   // Beyond eq. (1): the blob's surface. Eq. (1) sees the body only through its
   // 14 landmarks, and between the neck and the knees there is none, so the
   // trunk can twist and slide under the limbs at little cost. Each of

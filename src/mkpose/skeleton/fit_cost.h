@@ -13,6 +13,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "mkpose/geodesic/landmarks.h"
 #include "mkpose/geometry/body.h"
 #include "mkpose/skeleton/fit.h"
 #include "mkpose/skeleton/kinematics_impl.h"
@@ -144,8 +145,15 @@ struct PostureCost {
       for (int p = kDofSpine; p < kDofSpine + 3; ++p)
         residual[k++] = T(options.spine_straight_weight) * q[p];
     if (options.wrist_straight_weight > 0)
-      for (int p : {kDofLWrist, kDofRWrist})
-        residual[k++] = T(options.wrist_straight_weight) * q[p];
+      for (int side = 0; side < 2; ++side) {
+        // FitOptions::wrist_straight_without_ring_only: 0 (the residual stays,
+        // so that the count does not depend on the landmarks) where the ring is.
+        const bool ring = targets.valid[kNumPrimary + (side ? kLmRWrist : kLmLWrist)];
+        residual[k++] =
+            options.wrist_straight_without_ring_only && ring
+                ? T(0)
+                : T(options.wrist_straight_weight) * q[side ? kDofRWrist : kDofLWrist];
+      }
     if (!surface.empty()) {
       // Decided on the scalar parts: a sample inside any capsule costs 0;
       // outside, it pulls the capsule with the nearest axis (a thin limb on
@@ -179,11 +187,37 @@ struct PostureCost {
             if (key < nearest_key) nearest_key = key, pulled = c;
           }
         }
-        residual[k++] =
-            inside ? T(0)
-                   : T(w) * (PointSegmentDistanceT(V3<T>(p.cast<T>()), pose.a[pulled],
-                                                   pose.b[pulled]) -
-                             T(dims.radius[pulled + 1]));
+        if (inside) {
+          residual[k++] = T(0);
+        } else if (kIsJet<T> && envelope_surface_derivatives) {
+          // The distance to the axis with its derivatives by the envelope
+          // theorem: at the nearest point c = a + t (b - a) the distance's
+          // derivative along t is 0 (or t is clamped), so d|p - c| = -u . dc
+          // with u = (p - c) / |p - c| and dc = (1 - t) da + t db. The same
+          // value and derivatives as PointSegmentDistanceT's Jets (which
+          // carry t's derivatives only to multiply them by ~0), at 6 N flops
+          // instead of ~40 Jet operations
+          // (Fit.EnvelopeSurfaceDerivativesMatchTheFullJets).
+          const Eigen::Vector3d ab = b0[pulled] - a0[pulled];
+          const double len2 = ab.squaredNorm();
+          const double t =
+              len2 > 1e-24 ? std::clamp((p - a0[pulled]).dot(ab) / len2, 0.0, 1.0) : 0.0;
+          const Eigen::Vector3d diff = p - (a0[pulled] + ab * t);
+          const double d = std::sqrt(diff.squaredNorm() + 1e-12);
+          const Eigen::Vector3d u = diff / d;
+          T r = T(w * (d - dims.radius[pulled + 1]));
+          if constexpr (kIsJet<T>)
+            r.v =
+                -w * ((1 - t) * (u[0] * pose.a[pulled][0].v + u[1] * pose.a[pulled][1].v +
+                                 u[2] * pose.a[pulled][2].v) +
+                      t * (u[0] * pose.b[pulled][0].v + u[1] * pose.b[pulled][1].v +
+                           u[2] * pose.b[pulled][2].v));
+          residual[k++] = r;
+        } else {
+          residual[k++] = T(w) * (PointSegmentDistanceT(V3<T>(p.cast<T>()),
+                                                        pose.a[pulled], pose.b[pulled]) -
+                                  T(dims.radius[pulled + 1]));
+        }
       }
     }
     return true;
@@ -199,6 +233,8 @@ struct PostureCost {
   std::vector<int> surface_capsule;      // per sample: its label's capsule, or -1
   // Off: every pair's distance in Jets (the reference the tests compare with).
   bool prune_separated_pairs = true;
+  // Off: the surface samples' distances in full Jets (the reference).
+  bool envelope_surface_derivatives = true;
 };
 
 // Eq. (1) with the length scales as a second parameter block and a prior
