@@ -193,6 +193,31 @@ void EvaluateCost(const ceres::CostFunction& f, const PostureParams& q, int n,
   ASSERT_TRUE(f.Evaluate(params, r->data(), jac));
 }
 
+// Residuals and Jacobian of `cost` by automatic differentiation at q.
+void EvaluateAutoDiff(const internal::PostureCost& cost, const PostureParams& q,
+                      std::vector<double>* r, std::vector<double>* j) {
+  const int n = cost.num_residuals();
+  ceres::AutoDiffCostFunction<internal::PostureCost, ceres::DYNAMIC, kNumDof> f(
+      new internal::PostureCost(cost), n);
+  EvaluateCost(f, q, n, r, j);
+}
+
+// `cost` and its reference (a copy with the fast path `flag` off), each by
+// automatic differentiation at q.
+struct AgainstReference {
+  std::vector<double> r, j, r_ref, j_ref;
+};
+AgainstReference EvaluateAgainstReference(const internal::PostureCost& cost,
+                                          bool internal::PostureCost::*flag,
+                                          const PostureParams& q) {
+  internal::PostureCost reference = cost;
+  reference.*flag = false;
+  AgainstReference e;
+  EvaluateAutoDiff(cost, q, &e.r, &e.j);
+  EvaluateAutoDiff(reference, q, &e.r_ref, &e.j_ref);
+  return e;
+}
+
 // Jacobians of the autodiff cost against central differences: |auto - num|
 // <= 1e-6 + 1e-5 |num| per entry. Taken where eq. (1) is smooth: the closest
 // points of the intersecting pair are inside both axes (at an end the distance
@@ -258,20 +283,16 @@ TEST(Fit, PrunedPairTermsAreBitIdenticalToFullJets) {
     PostureParams q = trial % 2 ? SomePosture() : ForearmThroughTorso();
     const double spread = trial < 100 ? 0.3 : 1.5;
     for (int p = kDofRootRx; p < kNumDof; ++p) q[p] += spread * u(rng);
-    internal::PostureCost pruned(d, pairs, t, FitOptions(), SomePosture());
-    internal::PostureCost full = pruned;
-    full.prune_separated_pairs = false;
+    const internal::PostureCost pruned(d, pairs, t, FitOptions(), SomePosture());
     const int n = pruned.num_residuals();
-    ceres::AutoDiffCostFunction<internal::PostureCost, ceres::DYNAMIC, kNumDof> fa(
-        new internal::PostureCost(pruned), n),
-        fb(new internal::PostureCost(full), n);
-    std::vector<double> ra, rb, ja, jb;
-    EvaluateCost(fa, q, n, &ra, &ja);
-    EvaluateCost(fb, q, n, &rb, &jb);
-    ASSERT_EQ(0, std::memcmp(ra.data(), rb.data(), n * sizeof(double))) << trial;
-    ASSERT_EQ(0, std::memcmp(ja.data(), jb.data(), ja.size() * sizeof(double))) << trial;
+    const AgainstReference e = EvaluateAgainstReference(
+        pruned, &internal::PostureCost::prune_separated_pairs, q);
+    ASSERT_EQ(0, std::memcmp(e.r.data(), e.r_ref.data(), n * sizeof(double))) << trial;
+    ASSERT_EQ(0, std::memcmp(e.j.data(), e.j_ref.data(), e.j.size() * sizeof(double)))
+        << trial;
     const int first_pair = n - static_cast<int>(pairs.size()) - (kNumDof - kDofRootRx) - 3;
-    for (size_t k = 0; k < pairs.size(); ++k) (ra[first_pair + k] > 0 ? intersecting : separated)++;
+    for (size_t k = 0; k < pairs.size(); ++k)
+      (e.r[first_pair + k] > 0 ? intersecting : separated)++;
   }
   EXPECT_GT(intersecting, 50);  // both branches taken
   EXPECT_GT(separated, 1000);
@@ -477,22 +498,16 @@ TEST(Fit, EnvelopeSurfaceDerivativesMatchTheFullJets) {
     o.surface_weight = 2;
     o.surface_rule = trial % 2 ? "surface" : "axis";
     o.surface_labels = trial % 3 == 0;
-    internal::PostureCost envelope(d, {}, t, o, q, &blob, &labels);
-    internal::PostureCost full = envelope;
-    full.envelope_surface_derivatives = false;
+    const internal::PostureCost envelope(d, {}, t, o, q, &blob, &labels);
     const int n = envelope.num_residuals();
-    ceres::AutoDiffCostFunction<internal::PostureCost, ceres::DYNAMIC, kNumDof> fa(
-        new internal::PostureCost(envelope), n),
-        fb(new internal::PostureCost(full), n);
-    std::vector<double> ra, rb, ja, jb;
-    EvaluateCost(fa, q, n, &ra, &ja);
-    EvaluateCost(fb, q, n, &rb, &jb);
+    const AgainstReference e = EvaluateAgainstReference(
+        envelope, &internal::PostureCost::envelope_surface_derivatives, q);
     for (int k = 0; k < n; ++k) {
-      ASSERT_NEAR(ra[k], rb[k], 1e-12) << trial << " residual " << k;
-      outside += k >= n - static_cast<int>(envelope.surface.size()) && ra[k] != 0;
+      ASSERT_NEAR(e.r[k], e.r_ref[k], 1e-12) << trial << " residual " << k;
+      outside += k >= n - static_cast<int>(envelope.surface.size()) && e.r[k] != 0;
     }
-    for (size_t k = 0; k < ja.size(); ++k)
-      ASSERT_NEAR(ja[k], jb[k], 1e-9 + 1e-7 * std::abs(jb[k]))
+    for (size_t k = 0; k < e.j.size(); ++k)
+      ASSERT_NEAR(e.j[k], e.j_ref[k], 1e-9 + 1e-7 * std::abs(e.j_ref[k]))
           << trial << " residual " << k / kNumDof << " dof " << k % kNumDof;
   }
   EXPECT_GT(outside, 3000);  // the comparison covers the term
