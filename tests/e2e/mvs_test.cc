@@ -699,6 +699,26 @@ TEST(Mvs, TruthSkeletonEndingEarlyIsAnOptionError) {
 // not cost the posture anything, and the carried labels must not drift (a
 // label kept against the capsules for a non-adjacent part spreads from frame
 // set to frame set, and the fit follows it).
+// posture.extremum_labels=veto end to end (README, "Crossing hands"). With
+// the previous blob's truth labels the labels are right, so what is left is
+// the tracking: on arms_cross seed 6 nearness alone gives each hand the other
+// hand's tip where they cross and both are lost for the hold (truth p90 0.47
+// m each); with the veto the labels on the tips decide and both are kept
+// (0.11 / 0.03 m). Over seeds 1-24 the veto kept both hands on all 9 seeds
+// where nearness lost them and was nowhere worse by more than 1 cm.
+TEST(Mvs, LabelVetoKeepsCrossingHandsGivenRightLabels) {
+  const fs::path sequence = SyntheticSequence("arms_cross", 3.0, 6);
+  const fs::path nearest = RunPipeline(sequence, "arms_cross_seed6_truth",
+                                       {"mvs.label.previous_source=truth"});
+  const fs::path veto =
+      RunPipeline(sequence, "arms_cross_seed6_truth_veto",
+                  {"mvs.label.previous_source=truth", "posture.extremum_labels=veto"});
+  for (const char* hand : {"LHand", "RHand"}) {
+    EXPECT_GT(TruthP90(nearest, hand), 0.3) << hand << ": the control should lose it";
+    EXPECT_LT(TruthP90(veto, hand), 0.15) << hand;
+  }
+}
+
 TEST(Mvs, NoWorseOnTPose) {
   const MvsAndNaiveRuns r = RunBoth("tpose");
   const Json& with = r.mvs_summary;
