@@ -55,7 +55,11 @@ struct FitOptions {
   // gated): a found wrist ring with the hand's tip fixes the wrist's angle, so
   // the pull there only works against a bent wrist (the resting hand of
   // hand_on_hip); without the ring the hand folds about its tip, which is
-  // what the pull is for. false: the pull on both wrists always.
+  // what the pull is for. false: the pull on both wrists always. Measured with
+  // surface_weight 2 (`surface`), the pull at 0.5 and contact_fraction 0.07
+  // (arms_cross seeds 1-72, 3 s): 20.4% of the naive graph's invalid edges
+  // kept instead of 16.9% with the pull everywhere, so the pull's gain there
+  // is not only where the ring is lost (README).
   bool wrist_straight_without_ring_only = false;
   // Beyond eq. (1): the blob's surface. Eq. (1) sees the body only through its
   // 14 landmarks, and between the neck and the knees there is none, so the
