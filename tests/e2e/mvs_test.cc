@@ -204,18 +204,19 @@ TEST(Mvs, RestingHandIsKeptAtContactOnset) {
 // (measured 4.0-7.9% and >= 98.2%; with contact_edges=between 15-22%).
 TEST(Mvs, RestingHandIsKeptOnEverySeedBeyondChance) {
   const fs::path root = fs::path("hand_on_hip_sets");
+  fs::path runs;  // the folder holding the two sets
   for (int seed = 1; seed <= 6; ++seed) {
     const fs::path seq = SyntheticSequence("hand_on_hip", 2.0, seed);
     const std::string run = "seed" + std::to_string(seed);
     RunPipeline(seq, (root / "naive" / run).string(), {"mvs.enabled=false"});
-    const Json summary =
-        ReadJsonFile(RunPipeline(seq, (root / "mvs" / run).string()) / "summary.json");
+    const fs::path mvs = RunPipeline(seq, (root / "mvs" / run).string());
+    runs = mvs.parent_path().parent_path();
+    const Json summary = ReadJsonFile(mvs / "summary.json");
     const Json& g = summary["graph"];
     ASSERT_TRUE(g.is_object()) << run;
     EXPECT_LE(g["invalid_kept_pct"].AsNumber(), 20.0) << run;
     EXPECT_GE(g["valid_kept_pct"].AsNumber(), 95.0) << run;
   }
-  const fs::path runs = fs::path(MKPOSE_TEST_DATA_DIR) / "runs" / root;
   const SetCompareResult r =
       CompareResultSets(runs / "naive", runs / "mvs", CompareOptions());
   ASSERT_EQ(r.pairs.size(), 6u);

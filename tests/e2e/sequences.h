@@ -17,8 +17,9 @@ namespace mkpose::testing {
 std::filesystem::path SyntheticSequence(const std::string& scenario, double seconds,
                                         int seed = 1, bool foreground_only = false);
 
-// Runs the pipeline in-process into a fresh results folder `name` with the
-// options `sets` ("key=value") and returns the folder.
+// Runs the pipeline in-process into a fresh results folder `name`, under a
+// folder of the running test's own (so that tests run at once never share
+// one), with the options `sets` ("key=value") and returns the folder.
 std::filesystem::path RunPipeline(const std::filesystem::path& sequence, const std::string& name,
                                   const std::vector<std::string>& sets = {}, int threads = 2);
 

@@ -1,10 +1,13 @@
 #include "sequences.h"
 
+#include <gtest/gtest.h>
+
 #include <fcntl.h>
 #include <sys/file.h>
 #include <unistd.h>
 
 #include <array>
+#include <cctype>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -79,9 +82,24 @@ fs::path SyntheticSequence(const std::string& scenario, double seconds, int seed
   return dir;
 }
 
+namespace {
+// The running test's full name as a folder name ("" outside a test): ctest -j
+// runs two tests at once, and two tests that run the same pipeline (both of
+// SelfContact's and the issue figures' RunBoth on hand_on_hip) must not
+// remove each other's results folder while the other is writing or reading it.
+std::string RunningTestFolder() {
+  const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  if (info == nullptr) return "";
+  std::string s = std::string(info->test_suite_name()) + "." + info->name();
+  for (char& c : s)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.' && c != '_') c = '_';
+  return s;
+}
+}  // namespace
+
 fs::path RunPipeline(const fs::path& sequence, const std::string& name,
                      const std::vector<std::string>& sets, int threads) {
-  const fs::path out = fs::path(MKPOSE_TEST_DATA_DIR) / "runs" / name;
+  const fs::path out = fs::path(MKPOSE_TEST_DATA_DIR) / "runs" / RunningTestFolder() / name;
   fs::create_directories(out.parent_path());
   fs::remove_all(out);
   SetQuiet(true);
