@@ -243,6 +243,30 @@ TEST(PostureTracker, LostLabelsSearchFartherUntilFound) {
   EXPECT_GT(OcclusionRun(fixed, &e), 0.15);
 }
 
+// While the right forearm is hidden the hand's tip floats apart and the end
+// of the upper arm, the stump, is an extremum. With the surface term and the
+// wrist pull the lost hand's growing search takes the stump, the fit keeps the
+// hand there and the true tip, shown again, is never taken back (49 cm off at
+// the end). posture.lost_min_geodesic_ratio denies the farther search
+// extrema nearer the body centre, geodesically, than 0.7 of the hand's T-pose
+// distance (the default): the stump is ~0.6 of it. Then the hand is found
+// again, with that fit and with the default one (7 cm off without the gate).
+TEST(PostureTracker, ALostHandsFartherSearchDoesNotTakeTheStump) {
+  PostureTrackerOptions surface;
+  surface.fit.surface_weight = 2;
+  surface.fit.surface_rule = "surface";
+  surface.fit.wrist_straight_weight = 0.5;
+  ASSERT_EQ(surface.lost_min_geodesic_ratio, 0.7);
+  PostureEstimate e;
+  EXPECT_LT(OcclusionRun(surface, &e), 0.05);
+  EXPECT_GE(e.primary_vertex[kLmRHand], 0);
+  EXPECT_LT(OcclusionRun(PostureTrackerOptions(), &e), 0.05);
+  EXPECT_EQ(e.status, PostureStatus::kTracked);
+  // Control: without the gate the surface fit's hand ends on the stump.
+  surface.lost_min_geodesic_ratio = 0;
+  EXPECT_GT(OcclusionRun(surface, &e), 0.3) << "the control should lose the hand";
+}
+
 // Self-contact on the naive graph: the left hand comes to rest on the hip and
 // stops being an extremum. Whatever AGEX finds instead (a bent elbow, a
 // bulge) must not take the hand's label; the other extremities keep theirs.
@@ -377,6 +401,10 @@ TEST(PostureTracker, EmptyBlobAndBadOptions) {
                     &PostureTrackerOptions::min_hand_separation_m, -0.1},
            BadValue{"min_hand_separation_m",
                     &PostureTrackerOptions::min_hand_separation_m, std::nan("")},
+           BadValue{"lost_min_geodesic_ratio",
+                    &PostureTrackerOptions::lost_min_geodesic_ratio, -0.1},
+           BadValue{"lost_min_geodesic_ratio",
+                    &PostureTrackerOptions::lost_min_geodesic_ratio, 1.5},
        }) {
     bad = PostureTrackerOptions();
     bad.*c.field = c.value;

@@ -124,6 +124,7 @@ options:
   posture.max_root_jump_m: 0.4
   posture.min_geodesic_ratio: 0
   posture.extremum_labels: off
+  posture.lost_min_geodesic_ratio: 0.7
   mvs.enabled: true
   mvs.search_radius_px: 15
   mvs.px_per_flow_frame: 2

@@ -32,6 +32,8 @@ bool PostureTrackerOptions::Check(std::string* why) const {
   MKPOSE_CHECK_OPTION_GT(max_root_jump_m, 0.0);
   MKPOSE_CHECK_OPTION_GE(min_hand_separation_m, 0.0);
   MKPOSE_CHECK_OPTION_LE(min_geodesic_ratio, 1.0);
+  MKPOSE_CHECK_OPTION_GE(lost_min_geodesic_ratio, 0.0);
+  MKPOSE_CHECK_OPTION_LE(lost_min_geodesic_ratio, 1.0);
   MKPOSE_CHECK_OPTION(extremum_labels == "off" || extremum_labels == "veto" ||
                           extremum_labels == "mirror",
                       extremum_labels, "off, veto or mirror");
@@ -74,6 +76,10 @@ void PostureTrackerOptions::Register(OptionRegistry* r, const std::string& p) {
          "the MVS labelled takes only the landmark of that segment or of its child) or "
          "mirror (it takes any but the facing limb's)",
          {"off", "veto", "mirror"});
+  r->Add(
+      p + "lost_min_geodesic_ratio", &lost_min_geodesic_ratio,
+      "tracking: an extremum found only by a lost label's farther search, at least "
+      "this fraction of the label's T-pose geodesic distance from the centre (0: off)");
 }
 
 const char* PostureStatusName(PostureStatus s) {
@@ -325,15 +331,26 @@ void PostureTracker::Track(const std::vector<Eigen::Vector3f>& points, const Gra
   for (int v : agex.extrema)
     if (agex.centre_distance_m[v] >= options_.min_geodesic_ratio * shortest)
       candidates.push_back(v);
-  std::vector<uint32_t> allowed;
+  std::vector<uint32_t> allowed(candidates.size(), (1u << kNumPrimary) - 1);
   const bool veto = options_.extremum_labels != "off" && labels != nullptr;
   if (veto)
     allowed = ExtremumLabelMasks(graph, candidates, *labels,
                                  options_.extremum_labels == "veto"
                                      ? ExtremumVeto::kOwnSegment
                                      : ExtremumVeto::kMirroredLimb);
-  std::array<int, kNumPrimary> primary = LabelByTracking(
-      points, candidates, predicted_primary, caps, veto ? &allowed : nullptr);
+  const bool lost_gate = options_.lost_min_geodesic_ratio > 0;
+  if (lost_gate)
+    for (size_t e = 0; e < candidates.size(); ++e)
+      for (int p = 0; p < kNumPrimary; ++p) {
+        const int v = candidates[e];
+        if ((points[v] - predicted_primary[p]).norm() > lo.max_jump_m &&
+            agex.centre_distance_m[v] <
+                options_.lost_min_geodesic_ratio * tpose_centre_distance_[p])
+          allowed[e] &= ~(1u << p);
+      }
+  std::array<int, kNumPrimary> primary =
+      LabelByTracking(points, candidates, predicted_primary, caps,
+                      veto || lost_gate ? &allowed : nullptr);
   DropCoincidentHands(points, predicted_primary, options_.min_hand_separation_m,
                       &primary);
   for (int p = 0; p < kNumPrimary; ++p)

@@ -89,6 +89,19 @@ struct PostureTrackerOptions {
   // their labels spill; README); hand_on_hip, tpose, wave, turn, tool and
   // two_workers are unchanged. Off by default for that.
   std::string extremum_labels = "off";
+  // Tracking: a label lost for a while searches farther than
+  // landmarks.max_jump_m (jump_growth_m); an extremum found only by that
+  // farther search must have a geodesic distance from the body centre of at
+  // least this fraction of the label's at the T-pose (0: off). Meant for the
+  // stump of an arm whose forearm is hidden, which a lost hand's growing search
+  // otherwise takes (PostureTracker's occlusion test with the surface term and
+  // the wrist pull: the hand ends 49 cm off; with the default fit 7 cm, 1 cm
+  // with this gate). Measured at 0.7 against 0 (3 s synthetic sequences):
+  // hand_on_hip (seeds 1-24), tpose (1-6), wave, turn, tool and two_workers
+  // (1-2) byte-identical; arms_cross (1-72) 21.9 -> 21.7% of the invalid
+  // edges kept, all-joint truth p90 194 -> 185 mm (better on 11 seeds, worse
+  // on 10). Beyond the paper; 0 = off.
+  double lost_min_geodesic_ratio = 0.7;
   // Tracking: a fit that moves the pelvis farther than this between frame sets
   // is a failure (kFitFailed, previous posture kept); ~3 m/s at 8 Hz.
   double max_root_jump_m = 0.4;
