@@ -1,7 +1,9 @@
 #include <cstring>
 
+#include "mkpose/eval/run_sequence.h"
 #include "mkpose/exe/command.h"
 #include "mkpose/util/error.h"
+#include "mkpose/util/options.h"
 
 namespace mkpose {
 
@@ -32,6 +34,11 @@ bool Args::Value(const std::string& key, std::string* value) {
   if (all.empty()) return false;
   *value = all.back();
   return true;
+}
+
+void AddRunOptions(OptionRegistry* registry, RunOptions* run_options) {
+  run_options->Register(registry, "eval.");
+  registry->AddCheck([run_options](std::string* why) { return run_options->Check(why); });
 }
 
 void SplitLabels(const std::string& labels, std::string* a, std::string* b) {

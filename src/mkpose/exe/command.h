@@ -37,6 +37,12 @@ class Args {
   bool help_ = false;
 };
 
+class OptionRegistry;
+struct RunOptions;
+// mkpose run's eval.* options (RunOptions) in `registry`, with their check:
+// what run takes, and what sweep checks each grid point against.
+void AddRunOptions(OptionRegistry* registry, RunOptions* run_options);
+
 // "--labels A,B" of compare and report: the two column names, or UsageError
 // naming the option when the text is not exactly two names.
 void SplitLabels(const std::string& labels, std::string* a, std::string* b);

@@ -116,15 +116,14 @@ int InfoRaw(const fs::path& dir, const SequenceInfo& info) {
       throw InputError(dir / name / "INDEX.txt", "has no depth frames");
     // Not an error (FORMAT.md: kinds a reader does not use are ignored), but
     // the vote has no flow from this Kinect: say so, and what was there.
-    if (r.color.frames == 0)
-      Out("  warning: no colour frame of color_encoding %s (%c-*.%s); %lld entries of "
-          "other "
+    if (r.color.frames == 0) {
+      const bool bayer = info.color_encoding == ColorEncoding::kBayerGrbg;
+      Out("  warning: no colour frame of color_encoding %s (%s); %lld entries of other "
           "kinds%s\n",
-          info.color_encoding == ColorEncoding::kBayerGrbg ? "bayer_grbg" : "rgb24",
-          info.color_encoding == ColorEncoding::kBayerGrbg ? 'b' : 'r',
-          info.color_encoding == ColorEncoding::kBayerGrbg ? "pgm" : "ppm",
+          ToString(info.color_encoding), bayer ? "b-*.pgm" : "r-*.ppm",
           static_cast<long long>(r.ignored_entries),
           r.ignored_entries > 0 ? ": is color_encoding right?" : "");
+    }
   }
   // Frame sets as the pipeline will see them.
   FrameSetReaderOptions options;

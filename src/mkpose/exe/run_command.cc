@@ -41,8 +41,7 @@ int RunRun(int argc, char** argv) {
   PipelineOptions options;
   RunOptions run_options;
   OptionRegistry& registry = options.registry();
-  run_options.Register(&registry, "eval.");
-  registry.AddCheck([&run_options](std::string* why) { return run_options.Check(why); });
+  AddRunOptions(&registry, &run_options);
   if (args.Flag("--list-options")) {
     std::printf("%s", registry.ValidNames().c_str());
     return 0;

@@ -79,9 +79,7 @@ void CheckPoints(const std::vector<GridAxis>& axes,
     PipelineOptions options;
     RunOptions run_options;
     OptionRegistry& registry = options.registry();
-    run_options.Register(&registry, "eval.");
-    registry.AddCheck(
-        [&run_options](std::string* why) { return run_options.Check(why); });
+    AddRunOptions(&registry, &run_options);
     std::string settings;
     for (const auto& [key, value] : p.settings)
       settings += (settings.empty() ? "" : " ") + key + "=" + value;

@@ -228,15 +228,16 @@ fs::path LabelPath(const fs::path& sequence_dir, int kinect,
          LabelFileName(depth_name);
 }
 
-// A truth label image (FORMAT.md): 0, or 16 * subject_index + segment with a
-// segment 1..15 of one of the sequence's subjects. Anything else would be
-// scored as some other subject's or no segment, silently.
 // 1 when label v is not 0 or 16 * subject + segment below `limit` (16 *
 // subjects): branch-free, so the whole-image pass vectorises.
 inline unsigned BadLabel(uint8_t v, unsigned limit) {
   return static_cast<unsigned>(v >= limit) |
          (static_cast<unsigned>((v & 15) == 0) & static_cast<unsigned>(v != 0));
 }
+
+// A truth label image (FORMAT.md): 0, or 16 * subject_index + segment with a
+// segment 1..15 of one of the sequence's subjects. Anything else would be
+// scored as some other subject's or no segment, silently.
 
 ImageU8 ReadTruthLabels(const fs::path& file, const SequenceInfo& info) {
   ImageU8 labels = ReadPgm8(file, info.depth_width, info.depth_height);

@@ -170,21 +170,24 @@ struct PostureCost {
       for (size_t si = 0; si < surface.size(); ++si) {
         const Eigen::Vector3d& p = surface[si];
         // The capsule the sample pulls, and whether it costs nothing.
+        // t: where on the pulled capsule's axis the nearest point is.
         int pulled = surface_capsule[si];
         bool inside = false;
+        double t = 0;
         if (pulled >= 0) {
           // FitOptions::surface_labels: its label's capsule, unless inside
           // that one, whatever other capsule contains it.
-          inside =
-              PointSegmentDistance(p, a0[pulled], b0[pulled]) <= dims.radius[pulled + 1];
+          inside = PointSegmentDistance(p, a0[pulled], b0[pulled], &t) <=
+                   dims.radius[pulled + 1];
         } else {
           pulled = 0;
           double nearest_key = std::numeric_limits<double>::infinity();
           for (int c = 0; c < kNumSegments; ++c) {
-            const double axis = PointSegmentDistance(p, a0[c], b0[c]);
+            double tc = 0;
+            const double axis = PointSegmentDistance(p, a0[c], b0[c], &tc);
             inside |= axis <= dims.radius[c + 1];
             const double key = by_surface ? axis - dims.radius[c + 1] : axis;
-            if (key < nearest_key) nearest_key = key, pulled = c;
+            if (key < nearest_key) nearest_key = key, pulled = c, t = tc;
           }
         }
         if (inside) {
@@ -198,11 +201,7 @@ struct PostureCost {
           // carry t's derivatives only to multiply them by ~0), at 6 N flops
           // instead of ~40 Jet operations
           // (Fit.EnvelopeSurfaceDerivativesMatchTheFullJets).
-          const Eigen::Vector3d ab = b0[pulled] - a0[pulled];
-          const double len2 = ab.squaredNorm();
-          const double t =
-              len2 > 1e-24 ? std::clamp((p - a0[pulled]).dot(ab) / len2, 0.0, 1.0) : 0.0;
-          const Eigen::Vector3d diff = p - (a0[pulled] + ab * t);
+          const Eigen::Vector3d diff = p - (a0[pulled] + (b0[pulled] - a0[pulled]) * t);
           const double d = std::sqrt(diff.squaredNorm() + 1e-12);
           const Eigen::Vector3d u = diff / d;
           T r = T(w * (d - dims.radius[pulled + 1]));

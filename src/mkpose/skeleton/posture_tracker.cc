@@ -331,26 +331,25 @@ void PostureTracker::Track(const std::vector<Eigen::Vector3f>& points, const Gra
   for (int v : agex.extrema)
     if (agex.centre_distance_m[v] >= options_.min_geodesic_ratio * shortest)
       candidates.push_back(v);
+  // Which label each candidate may take: the MVS labels' veto, then the lost
+  // labels' farther search kept off extrema too near the centre (a ratio of
+  // 0 masks nothing).
   std::vector<uint32_t> allowed(candidates.size(), (1u << kNumPrimary) - 1);
-  const bool veto = options_.extremum_labels != "off" && labels != nullptr;
-  if (veto)
+  if (options_.extremum_labels != "off" && labels != nullptr)
     allowed = ExtremumLabelMasks(graph, candidates, *labels,
                                  options_.extremum_labels == "veto"
                                      ? ExtremumVeto::kOwnSegment
                                      : ExtremumVeto::kMirroredLimb);
-  const bool lost_gate = options_.lost_min_geodesic_ratio > 0;
-  if (lost_gate)
-    for (size_t e = 0; e < candidates.size(); ++e)
-      for (int p = 0; p < kNumPrimary; ++p) {
-        const int v = candidates[e];
-        if ((points[v] - predicted_primary[p]).norm() > lo.max_jump_m &&
-            agex.centre_distance_m[v] <
-                options_.lost_min_geodesic_ratio * tpose_centre_distance_[p])
-          allowed[e] &= ~(1u << p);
-      }
+  for (size_t e = 0; e < candidates.size(); ++e)
+    for (int p = 0; p < kNumPrimary; ++p) {
+      const int v = candidates[e];
+      if ((points[v] - predicted_primary[p]).norm() > lo.max_jump_m &&
+          agex.centre_distance_m[v] <
+              options_.lost_min_geodesic_ratio * tpose_centre_distance_[p])
+        allowed[e] &= ~(1u << p);
+    }
   std::array<int, kNumPrimary> primary =
-      LabelByTracking(points, candidates, predicted_primary, caps,
-                      veto || lost_gate ? &allowed : nullptr);
+      LabelByTracking(points, candidates, predicted_primary, caps, &allowed);
   DropCoincidentHands(points, predicted_primary, options_.min_hand_separation_m,
                       &primary);
   for (int p = 0; p < kNumPrimary; ++p)
