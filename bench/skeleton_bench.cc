@@ -54,9 +54,23 @@ void PostureUpdate(benchmark::State& state, const PostureTrackerOptions& options
   state.counters["fit_ms"] = fit / n;
   state.counters["lm_iterations"] = iterations / n;
 }
-void BM_PostureUpdate(benchmark::State& state) { PostureUpdate(state, {}); }
-void BM_PostureUpdateSurface(benchmark::State& state) {
+// The landmark fit: eq. (1) with its temporal and spine pulls, the default
+// before the surface term and the wrist pull (2026-12-24). BM_PostureUpdate
+// keeps measuring it, so that its figures in bench/README.md stay comparable;
+// the settings below start from it. The default fit is
+// BM_PostureUpdateSurfaceWrist's (the benchmark passes no MVS labels, so
+// FitOptions::surface_labels changes nothing here).
+PostureTrackerOptions LandmarkFit() {
   PostureTrackerOptions o;
+  o.fit.wrist_straight_weight = 0;
+  o.fit.surface_weight = 0;
+  o.fit.surface_rule = "axis";
+  o.fit.surface_labels = false;
+  return o;
+}
+void BM_PostureUpdate(benchmark::State& state) { PostureUpdate(state, LandmarkFit()); }
+void BM_PostureUpdateSurface(benchmark::State& state) {
+  PostureTrackerOptions o = LandmarkFit();
   o.fit.surface_weight = 10;
   o.fit.landmark_loss_m = 0.1;
   PostureUpdate(state, o);
@@ -64,22 +78,23 @@ void BM_PostureUpdateSurface(benchmark::State& state) {
 // BM_PostureUpdateSurfaceRule: the README's setting for the posture, the
 // surface term at 2 with the nearest-surface rule and no landmark loss.
 void BM_PostureUpdateSurfaceRule(benchmark::State& state) {
-  PostureTrackerOptions o;
+  PostureTrackerOptions o = LandmarkFit();
   o.fit.surface_weight = 2;
   o.fit.surface_rule = "surface";
   PostureUpdate(state, o);
 }
 // BM_PostureUpdateSurfaceWrist: the surface term at 2 with the `surface` rule
-// and the wrist pull at 0.5 (the fit of the README's lowest edge figures).
+// and the wrist pull at 0.5 (the fit of the README's lowest edge figures, and
+// the default fit since 2026-12-24, which also has the MVS labels).
 void BM_PostureUpdateSurfaceWrist(benchmark::State& state) {
-  PostureTrackerOptions o;
+  PostureTrackerOptions o = LandmarkFit();
   o.fit.surface_weight = 2;
   o.fit.surface_rule = "surface";
   o.fit.wrist_straight_weight = 0.5;
   PostureUpdate(state, o);
 }
 
-// The whole posture step including the naive graph build.
+// The whole posture step including the naive graph build (the default fit).
 void BM_PostureStepWithGraph(benchmark::State& state) {
   const Sequence& s = GetSequence(static_cast<int>(state.range(0)));
   PostureTracker tracker;
@@ -116,7 +131,7 @@ void BM_Fit(benchmark::State& state) {
   for (auto _ : state) {
     PostureParams q = RestPosture({0, 0, 0.98}, 0.4);
     for (int p = kDofSpine; p < kNumDof; ++p) q[p] = 0.8 * truth[p];
-    iterations += FitPosture(d, pairs, t, FitOptions(), &q).iterations;
+    iterations += FitPosture(d, pairs, t, LandmarkFit().fit, &q).iterations;
     ++n;
   }
   state.counters["pairs"] = static_cast<double>(pairs.size());

@@ -194,18 +194,21 @@ TEST(Mvs, RestingHandIsKeptAtContactOnset) {
 }
 
 // The same over seeds, judged as a user would: `mkpose compare` on two sets of
-// runs (the naive graph, the MVS) of hand_on_hip seeds 1-6, 2 s. The resting
-// hand's p90 must be better beyond chance (the sign test: better on all six
-// seeds, p = 1/32; seeds 1-12 at 3 s: 39 -> 4.9 cm on 12 of 12), and no
-// extremity's median error may be worse beyond chance (the issue's "head,
-// hand and foot errors are lower with MVS"; they are within the 5 mm
-// tolerance on every seed). And every seed meets the issue's edge figures:
-// at most 20% of the invalid edges kept, at least 95% of the valid ones
-// (measured 4.0-7.9% and >= 98.2%; with contact_edges=between 15-22%).
+// runs (the naive graph, the MVS) of hand_on_hip seeds 1-8, 2 s. The resting
+// hand's p90 must be better beyond chance (the sign test: better on at least
+// seven seeds with none worse, p <= 1/64), and no extremity's median error may
+// be worse beyond chance (the issue's "head, hand and foot errors are lower
+// with MVS"; they are within the 5 mm tolerance on every seed). And every
+// seed meets the issue's edge figures: at most 20% of the invalid edges kept,
+// at least 95% of the valid ones (measured 4.2-7.3% and >= 98.0%). With the
+// landmark fit (before the surface term became the default) the naive graph
+// lost the hand (seeds 1-12 at 3 s: 39 -> 4.9 cm on 12 of 12); the surface
+// term now keeps it near the hip without the MVS too (naive 4.5-30 cm, the
+// MVS 2.8-4.5 cm), and on seed 3 the two are within the 5 mm tolerance.
 TEST(Mvs, RestingHandIsKeptOnEverySeedBeyondChance) {
   const fs::path root = fs::path("hand_on_hip_sets");
   fs::path runs;  // the folder holding the two sets
-  for (int seed = 1; seed <= 6; ++seed) {
+  for (int seed = 1; seed <= 8; ++seed) {
     const fs::path seq = SyntheticSequence("hand_on_hip", 2.0, seed);
     const std::string run = "seed" + std::to_string(seed);
     RunPipeline(seq, (root / "naive" / run).string(), {"mvs.enabled=false"});
@@ -219,7 +222,7 @@ TEST(Mvs, RestingHandIsKeptOnEverySeedBeyondChance) {
   }
   const SetCompareResult r =
       CompareResultSets(runs / "naive", runs / "mvs", CompareOptions());
-  ASSERT_EQ(r.pairs.size(), 6u);
+  ASSERT_EQ(r.pairs.size(), 8u);
   auto find = [&](const std::string& name) -> const SetFigureComparison* {
     for (const auto& f : r.figures)
       if (f.name == name) return &f;
@@ -233,7 +236,7 @@ TEST(Mvs, RestingHandIsKeptOnEverySeedBeyondChance) {
   for (const char* joint : {"Head", "LHand", "RHand", "LFoot", "RFoot"}) {
     const SetFigureComparison* f = find(std::string("Worker1.") + joint + ".median_m");
     ASSERT_NE(f, nullptr);
-    EXPECT_NE(f->verdict, Verdict::kWorse) << joint << ": " << f->worse << " of 6 worse";
+    EXPECT_NE(f->verdict, Verdict::kWorse) << joint << ": " << f->worse << " of 8 worse";
   }
 }
 
@@ -310,33 +313,35 @@ void ExpectIssueFigures(const std::string& scenario) {
 // "between" it was 11-42% (mean 20.7%, 9 seeds above 20%).
 TEST(Mvs, IssueFiguresOnHandOnHip) { ExpectIssueFigures("hand_on_hip"); }
 
-// NOT MET on arms_cross on 18 of 48 seeds, so disabled (run it with
-// --gtest_also_run_disabled_tests; this seed passes): seeds 1-48 keep
-// 8.6-49.5% (mean 20.8%; this seed 14.6%), valid >= 95.7%, and seeds 49-72,
-// generated after the defaults were chosen, 24.1% (12 above 20%); without
-// mvs.hands and mvs.label.hand_keep_margin_m 36.6% (45 above 20%), with
-// mvs.hands alone 27.0%; "between" kept 22-58% (mean 44.8%, seeds 1-24,
-// before both). The figures below were measured before both rules. Nearly
-// all the edges left join two points outside the band, one of them on a
-// region the vote labelled wholesale as the part it touches (the left hand as
-// the right upper arm): the fitted posture is the gap, not the refinement. With the
-// previous blob's truth labels (mvs.label.previous_source=truth) the same vote and
-// refinement keep 2-5%, on the truth skeleton's capsules (truth_skeleton) 4-10% on both
-// scenarios (seeds 1-12). The hands' labels swap where they pass each other
+// Met on this seed (10.5% of the invalid edges kept, 96.9% of the valid ones)
+// since the surface fit and the wrist pull became the defaults
+// (skeleton/fit.h), and on the mean over seeds, not on every seed: seeds
+// 1-72 keep 5.9-52.9% (mean 17.3%, pooled 17.5%; 18 seeds above 20%), every
+// seed at least 95.3% of the valid ones. With the landmark fit it was 21.7%
+// (31 above 20%), and this test was disabled. The seeds above 20% are those
+// where the arm that passes behind is lost at the crossing (the left hand
+// and elbow 0.35-0.5 m off in the hold on the worst five, 46-53% kept),
+// which decides a seed one way or the other on small changes. The history
+// (README, Known limits): before the surface fit, on seeds 1-48 the defaults
+// kept 8.6-49.5% (mean 20.8%). Nearly all the edges left join two points outside the
+// band, one of them on a region the vote labelled wholesale as the part it touches (the
+// left hand as the right upper arm): the fitted posture is the gap, not the refinement.
+// With the previous blob's truth labels (mvs.label.previous_source=truth) the same vote
+// and refinement keep 2-5%, on the truth skeleton's capsules (truth_skeleton) 4-10% on
+// both scenarios (seeds 1-12). The hands' labels swap where they pass each other
 // (views/votes.csv at frame set 52 of seed 1: each camera's votes for hand
 // points about half wrong, with DIS at any preset or Farneback: two ~15 px
 // hands moving ~10 px per frame set in opposite directions; mvs.hands now
 // gives them back to their own hand, CrossingHandsKeepTheirOwnLabels), AGEX puts both
 // hand extrema on one hand, or the tracker gives them to the hands by
 // nearness to the previous posture and swaps them, the carried votes spread
-// the swap, and the elbows, whose rings slide onto the chest once the
-// forearms lie on it, are 20-40 cm off in the hold. How exact the posture
+// the swap. How exact the posture
 // would have to be (ADisplacedTruthSkeletonLosesTheContacts below, README):
 // the truth skeleton's arm joints displaced at random by 1 / 2 / 4 cm per
 // axis keep 20 / 25 / 34% with "between". The contact points are all of it:
 // their truth labels alone meet the figures
 // (TruthAtTheContactsAloneMeetsTheIssueFigures below).
-TEST(Mvs, DISABLED_IssueFiguresOnArmsCross) { ExpectIssueFigures("arms_cross"); }
+TEST(Mvs, IssueFiguresOnArmsCross) { ExpectIssueFigures("arms_cross"); }
 
 // The scenario's 3 s sequence run with the previous blob's labels from
 // `source` (mvs.label.previous_source); its refined graph must meet the

@@ -196,12 +196,14 @@ ContactResult RunContact(int frames, double step_deg, const FlowOptions& flow) {
 // edges inside the band along the contact: here the forearm and hand lie
 // along the pelvis (a 35 cm strip of this 1465-point blob, 2 cm samples with
 // ~20 neighbours each), a larger share of the edges than on a whole body
-// (>= 96% kept on the synthetic sequences); 88% bounds a band one or two
-// samples wide on each side.
+// (>= 95% kept on the synthetic sequences); 87% bounds a band one or two
+// samples wide on each side (the 3-frame chain below: 87.6% at the default
+// contact_fraction 0.08, which makes the band a little wider than 0.1, the
+// default before, under which it kept more than 88%).
 void ExpectContactBandHelps(const ContactResult& r) {
   EXPECT_LE(r.refined.invalid, r.paper.invalid);
   EXPECT_LE(r.refined.invalid, 0.1 * r.naive.invalid);
-  EXPECT_GE(r.refined.valid, 0.88 * r.naive.valid);
+  EXPECT_GE(r.refined.valid, 0.87 * r.naive.valid);
 }
 
 // One flow frame (the previous frame set's posture, 4 degrees = 3.7 cm at the

@@ -17,6 +17,17 @@ namespace {
 using test::BodyCloud;
 using test::MakeTestBody;
 
+// The landmark fit: eq. (1) with its temporal and spine pulls, the
+// tracker's fit before the wrist pull and the surface term became defaults.
+PostureTrackerOptions LandmarkFitTracker() {
+  PostureTrackerOptions o;
+  o.fit.wrist_straight_weight = 0;
+  o.fit.surface_weight = 0;
+  o.fit.surface_rule = "axis";
+  o.fit.surface_labels = false;
+  return o;
+}
+
 PostureEstimate UpdateWith(PostureTracker* t, const BodyCloud& b) {
   return t->Update(b.points, BuildNaiveGraph(b.points, GraphOptions()));
 }
@@ -180,7 +191,11 @@ TEST(PostureTracker, SurfaceLabelsReachTheTrackingFits) {
 // kept), "mirror" only denies the right hand (the limb facing the left arm),
 // and "off" ignores the labels, to the bit.
 TEST(PostureTracker, ExtremumLabelsReachTheTracking) {
-  PostureTrackerOptions veto, mirror, off;
+  // The labels also reach the fit (FitOptions::surface_labels, on by
+  // default); off here, so that "off" must ignore them to the bit.
+  PostureTrackerOptions off;
+  off.fit.surface_labels = false;
+  PostureTrackerOptions veto = off, mirror = off;
   veto.extremum_labels = "veto";
   mirror.extremum_labels = "mirror";
   PostureTracker vetoed(veto), mirrored(mirror), ignored(off), plain(off);
@@ -232,13 +247,17 @@ double OcclusionRun(const PostureTrackerOptions& options, PostureEstimate* last)
   return (last->joints[kJRHand] - b.joints[kJRHand]).norm();
 }
 
+// With the landmark fit: the default fit's surface term brings the hand back
+// even without the growing search (1 cm off at the end), so only the landmark
+// fit shows what the search does.
 TEST(PostureTracker, LostLabelsSearchFartherUntilFound) {
   PostureEstimate e;
-  EXPECT_LT(OcclusionRun(PostureTrackerOptions(), &e), 0.08);
+  const PostureTrackerOptions landmark_fit = LandmarkFitTracker();
+  EXPECT_LT(OcclusionRun(landmark_fit, &e), 0.08);
   EXPECT_EQ(e.status, PostureStatus::kTracked);
   EXPECT_GE(e.primary_vertex[kLmRHand], 0);
   // Control: without the growing search the hand stays lost.
-  PostureTrackerOptions fixed;
+  PostureTrackerOptions fixed = landmark_fit;
   fixed.landmarks.jump_growth_m = 0;
   EXPECT_GT(OcclusionRun(fixed, &e), 0.15);
 }
@@ -250,17 +269,18 @@ TEST(PostureTracker, LostLabelsSearchFartherUntilFound) {
 // the end). posture.lost_min_geodesic_ratio denies the farther search
 // extrema nearer the body centre, geodesically, than 0.7 of the hand's T-pose
 // distance (the default): the stump is ~0.6 of it. Then the hand is found
-// again, with that fit and with the default one (7 cm off without the gate).
+// again, with that fit (the default) and with the landmark fit (7 cm off
+// without the gate).
 TEST(PostureTracker, ALostHandsFartherSearchDoesNotTakeTheStump) {
   PostureTrackerOptions surface;
-  surface.fit.surface_weight = 2;
-  surface.fit.surface_rule = "surface";
-  surface.fit.wrist_straight_weight = 0.5;
+  ASSERT_EQ(surface.fit.surface_weight, 2);
+  ASSERT_EQ(surface.fit.surface_rule, "surface");
+  ASSERT_EQ(surface.fit.wrist_straight_weight, 0.5);
   ASSERT_EQ(surface.lost_min_geodesic_ratio, 0.7);
   PostureEstimate e;
   EXPECT_LT(OcclusionRun(surface, &e), 0.05);
   EXPECT_GE(e.primary_vertex[kLmRHand], 0);
-  EXPECT_LT(OcclusionRun(PostureTrackerOptions(), &e), 0.05);
+  EXPECT_LT(OcclusionRun(LandmarkFitTracker(), &e), 0.05);
   EXPECT_EQ(e.status, PostureStatus::kTracked);
   // Control: without the gate the surface fit's hand ends on the stump.
   surface.lost_min_geodesic_ratio = 0;

@@ -101,12 +101,12 @@ options:
   posture.fit.intersection_weight: 1
   posture.fit.temporal_weight: 0.02
   posture.fit.spine_straight_weight: 0.1
-  posture.fit.wrist_straight_weight: 0
+  posture.fit.wrist_straight_weight: 0.5
   posture.fit.wrist_straight_without_ring_only: false
-  posture.fit.surface_weight: 0
+  posture.fit.surface_weight: 2
   posture.fit.surface_samples: 300
-  posture.fit.surface_rule: axis
-  posture.fit.surface_labels: false
+  posture.fit.surface_rule: surface
+  posture.fit.surface_labels: true
   posture.fit.landmark_loss_m: 0
   posture.fit.joint_limits: false
   posture.fit.length_prior_weight: 0.3
@@ -165,7 +165,7 @@ options:
   mvs.refine.rule_b: true
   mvs.refine.rule_c: true
   mvs.refine.rule_c_other: different
-  mvs.refine.contact_fraction: 0.1
+  mvs.refine.contact_fraction: 0.08
   mvs.refine.contact_edges: leaf
   mvs.hands.separate: true
   mvs.hands.min_points: 10

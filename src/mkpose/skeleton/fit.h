@@ -37,6 +37,19 @@ struct FitOptions {
   // "pelvis forward, torso leaning back" costs the landmarks almost nothing;
   // a real bend (0.5 rad) moves the neck by ~0.2 m and still wins. 0 = paper.
   double spine_straight_weight = 0.1;
+  // The defaults of the wrist pull and of the surface term (surface_weight,
+  // surface_rule, surface_labels), with mvs.refine.contact_fraction 0.08, are
+  // the fit that brings issue 6's figure under 20% on the synthetic
+  // arms_cross (3 s, seeds 1-72, `mkpose run --threads 1`, sign tests against
+  // eq. (1) with its two small pulls alone, README "Fitting the blob's
+  // surface"): 21.7% -> 17.3% of the naive graph's invalid edges kept (mean;
+  // 31 -> 18 seeds above 20%), every seed keeping at least 95.3% of the valid
+  // ones, the all-joint truth p90 185 -> 68 mm; hand_on_hip (seeds 1-24)
+  // 8.0% -> 7.8%, all-joint truth p90 72 -> 67 mm, but the resting hand's
+  // p90 58 -> 67 mm (worse on 16 of 24 seeds: the pull straightens its bent
+  // wrist). wrist_straight_weight 0, surface_weight 0 give eq. (1) with the
+  // temporal and spine pulls, as before 2026-12-24.
+  //
   // Beyond eq. (1): a pull of each wrist (its one flexion angle) toward
   // straight. Where a forearm lies on another limb the wrist and elbow rings
   // are lost or gated for many frame sets, and the hand's tip alone lets the
@@ -49,8 +62,8 @@ struct FitOptions {
   // surface"). With surface_weight 2 it costs the resting wrist of
   // hand_on_hip (p90 60 -> 87 mm at 0.5), and it loses the right hand in
   // PostureTracker's occlusion test (48 cm off at the end, 4 cm without the
-  // pull). 0 = paper.
-  double wrist_straight_weight = 0.0;
+  // pull; since posture.lost_min_geodesic_ratio, 1 cm). 0 = paper.
+  double wrist_straight_weight = 0.5;
   // The wrist pull only where the fit has no wrist landmark (its ring lost or
   // gated): a found wrist ring with the hand's tip fixes the wrist's angle, so
   // the pull there only works against a bent wrist (the resting hand of
@@ -75,19 +88,19 @@ struct FitOptions {
   // landmark_loss_m 0.1 halves the all-joint p90 error on the contact
   // scenarios, but the naive graph then does as well as the MVS on
   // arms_cross, and the resting hand of hand_on_hip does worse.
-  double surface_weight = 0.0;
+  double surface_weight = 2.0;
   int surface_samples = 300;
-  // Which capsule a sample outside every capsule pulls. "axis" (default): the
+  // Which capsule a sample outside every capsule pulls. "axis": the
   // one with the nearest axis, so a hand on the fat pelvis keeps its own
   // points; but then the chest's points beside a forearm lying on it pull
   // the thin forearm into the chest. "surface": the one with the nearest
   // surface (axis distance - radius), so each sample's residual is the signed
-  // distance to the union of the capsules. Synthetic, 3 s, surface_weight 10
-  // with landmark_loss_m 0.1, `mkpose compare` of the two rules (README,
-  // "Fitting the blob's surface"): arms_cross (seeds 1-48) all-joint truth
-  // p90 83 -> 60 mm, better on 38 seeds, worse on 2; hand_on_hip (seeds
-  // 1-24) 58 -> 55 mm, but the resting arm's elbow p90 66 -> 103 mm.
-  std::string surface_rule = "axis";
+  // distance to the union of the capsules (the default). Synthetic, 3 s, surface_weight
+  // 10 with landmark_loss_m 0.1, `mkpose compare` of the two rules (README, "Fitting the
+  // blob's surface"): arms_cross (seeds 1-48) all-joint truth p90 83 -> 60 mm, better on
+  // 38 seeds, worse on 2; hand_on_hip (seeds 1-24) 58 -> 55 mm, but the resting arm's
+  // elbow p90 66 -> 103 mm.
+  std::string surface_rule = "surface";
   // Beyond eq. (1) and sec. 2.1 (whose labels trim the graph only): with the
   // surface term on and the MVS running, a sample the MVS labelled with one
   // of the blob's own segments pulls that segment's capsule onto it unless
@@ -99,7 +112,7 @@ struct FitOptions {
   // posture"): all-joint truth p90 101 -> 72 mm on seeds 1-48 (better on 22,
   // worse on 8), 105 -> 81 mm on seeds 49-72, both elbows' p90 better
   // (p < 0.02), the edge figures the same.
-  bool surface_labels = false;
+  bool surface_labels = true;
   // Beyond eq. (1): a Cauchy loss on each landmark's residual, with this
   // scale (m): a landmark this far off costs log 2 times its square, one
   // 0.35 m off (a head extremum on the chest) about a fifth of its square, and
