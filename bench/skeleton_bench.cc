@@ -62,10 +62,7 @@ void PostureUpdate(benchmark::State& state, const PostureTrackerOptions& options
 // FitOptions::surface_labels changes nothing here).
 PostureTrackerOptions LandmarkFit() {
   PostureTrackerOptions o;
-  o.fit.wrist_straight_weight = 0;
-  o.fit.surface_weight = 0;
-  o.fit.surface_rule = "axis";
-  o.fit.surface_labels = false;
+  o.fit = LandmarkFitOptions();
   return o;
 }
 void BM_PostureUpdate(benchmark::State& state) { PostureUpdate(state, LandmarkFit()); }

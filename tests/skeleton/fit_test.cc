@@ -19,17 +19,9 @@ namespace {
 
 BodyDimensions Dims() { return DimensionsFromHeight(1.75, ProportionOptions()); }
 
-// The landmark fit: eq. (1) with its temporal and spine pulls, without the
-// wrist pull and the surface term that FitOptions has on by default. The tests
-// below were written for it, and turn the others on where they test them.
-FitOptions LandmarkFit() {
-  FitOptions o;
-  o.wrist_straight_weight = 0;
-  o.surface_weight = 0;
-  o.surface_rule = "axis";
-  o.surface_labels = false;
-  return o;
-}
+// The tests below were written for the landmark fit, and turn the wrist pull
+// and the surface term on where they test them.
+FitOptions LandmarkFit() { return LandmarkFitOptions(); }
 
 // A posture far from the rest pose but anatomically plausible.
 PostureParams SomePosture() {
@@ -481,6 +473,10 @@ TEST(Fit, SurfaceAndLossTermsHaveExactDerivatives) {
   }
   FitOptions off = LandmarkFit();
   EXPECT_EQ(FitResiduals(d, {}, t, off, q, q, &blob), FitResiduals(d, {}, t, off, q, q));
+  // The default fit has the surface term (300 samples) and the wrist pull (2)
+  // on top of the landmark fit's residuals.
+  EXPECT_EQ(FitResiduals(d, {}, t, FitOptions(), q, q, &blob).size(),
+            FitResiduals(d, {}, t, off, q, q).size() + 300 + 2);
   // A landmark kind weighted 0 stays 0 under the loss (no 0/0).
   FitOptions unweighted = o;
   unweighted.primary_weight = 0;

@@ -17,15 +17,14 @@ namespace {
 using test::BodyCloud;
 using test::MakeTestBody;
 
-// The landmark fit: eq. (1) with its temporal and spine pulls, the
-// tracker's fit before the wrist pull and the surface term became defaults.
-PostureTrackerOptions LandmarkFitTracker() {
-  PostureTrackerOptions o;
-  o.fit.wrist_straight_weight = 0;
-  o.fit.surface_weight = 0;
-  o.fit.surface_rule = "axis";
-  o.fit.surface_labels = false;
-  return o;
+// The tracker with the landmark fit (skeleton/fit.h LandmarkFitOptions).
+const PostureTrackerOptions& LandmarkFitTracker() {
+  static const PostureTrackerOptions options = [] {
+    PostureTrackerOptions o;
+    o.fit = LandmarkFitOptions();
+    return o;
+  }();
+  return options;
 }
 
 PostureEstimate UpdateWith(PostureTracker* t, const BodyCloud& b) {

@@ -13,6 +13,15 @@
 
 namespace mkpose {
 
+FitOptions LandmarkFitOptions() {
+  FitOptions o;
+  o.wrist_straight_weight = 0;
+  o.surface_weight = 0;
+  o.surface_rule = "axis";
+  o.surface_labels = false;
+  return o;
+}
+
 bool FitOptions::Check(std::string* why) const {
   MKPOSE_CHECK_OPTION_GE(max_iterations, 1);
   MKPOSE_CHECK_OPTION_GT(function_tolerance, 0.0);

@@ -131,6 +131,12 @@ struct FitOptions {
   void Register(OptionRegistry* r, const std::string& prefix);
 };
 
+// The landmark fit: eq. (1) with its temporal and spine pulls, without the
+// wrist pull and the surface term (FitOptions' defaults before 2026-12-24).
+// The tests of the landmark fit's own properties and the benchmarks that
+// keep its figures comparable start from it.
+FitOptions LandmarkFitOptions();
+
 // Target positions of the 14 model landmarks (model.h order: head top, hand
 // tips, toe tips, then neck, wrists, elbows, ankles, knees); invalid ones are
 // left out of the cost.
