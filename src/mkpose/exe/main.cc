@@ -5,6 +5,10 @@
 #include <exception>
 #include <string>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include "mkpose/exe/command.h"
 #include "mkpose/util/error.h"
 #include "mkpose/util/interrupt.h"
@@ -40,6 +44,20 @@ int main(int argc, char** argv) {
   // SIGXFSZ, leaving DIR.partial/ behind; ignored, the write fails with EFBIG
   // like one on a full disk, and the writers report it and clean up.
   std::signal(SIGXFSZ, SIG_IGN);
+#if defined(__GLIBC__)
+  // Each frame set's buffers (decoded depth and colour images, ~1 MB each)
+  // are freed and allocated again every frame set, often by the other thread.
+  // With glibc's defaults that thread's arena was trimmed back to the kernel
+  // after each frame set and its pages faulted in again: `mkpose run --until
+  // decode --threads 2` of a 6 s tpose took 4.0 s (344k page faults, 1.9 s in
+  // the kernel) against 1.0 s (25k) with these two settings, and 1.5 s with
+  // one thread; the full pass is the same within noise (2.4-2.6 s), its peak
+  // memory ~10 MB higher. Blocks below 32 MB come from the heap, and up to
+  // 64 MB free at a heap's top stays there. Setting either alone is worse
+  // (the trim threshold alone turns the dynamic mmap threshold off: 10 s).
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 64 << 20);
+#endif
   if (argc < 2) {
     PrintUsage(stderr);
     return 2;
