@@ -50,11 +50,12 @@ int main(int argc, char** argv) {
   // With glibc's defaults that thread's arena was trimmed back to the kernel
   // after each frame set and its pages faulted in again: `mkpose run --until
   // decode --threads 2` of a 6 s tpose took 4.0 s (344k page faults, 1.9 s in
-  // the kernel) against 1.0 s (25k) with these two settings, and 1.5 s with
-  // one thread; the full pass is the same within noise (2.4-2.6 s), its peak
-  // memory ~10 MB higher. Blocks below 32 MB come from the heap, and up to
-  // 64 MB free at a heap's top stays there. Setting either alone is worse
-  // (the trim threshold alone turns the dynamic mmap threshold off: 10 s).
+  // the kernel), and 1.5 s with one thread, against 1.0 s (25k) with these two
+  // settings; the full pass is the same within noise (2.37-2.39 s against
+  // 2.42-2.50 s), its peak memory ~5 MB higher (bench/README.md). Blocks below
+  // 32 MB come from the heap, and up to 64 MB free at a heap's top stays there.
+  // The trim threshold alone is worse: it turns the dynamic mmap threshold
+  // off (10 s).
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 64 << 20);
 #endif
