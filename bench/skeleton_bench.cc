@@ -128,7 +128,7 @@ void BM_Fit(benchmark::State& state) {
   for (auto _ : state) {
     PostureParams q = RestPosture({0, 0, 0.98}, 0.4);
     for (int p = kDofSpine; p < kNumDof; ++p) q[p] = 0.8 * truth[p];
-    iterations += FitPosture(d, pairs, t, LandmarkFit().fit, &q).iterations;
+    iterations += FitPosture(d, pairs, t, LandmarkFitOptions(), &q).iterations;
     ++n;
   }
   state.counters["pairs"] = static_cast<double>(pairs.size());

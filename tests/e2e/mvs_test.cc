@@ -701,10 +701,6 @@ TEST(Mvs, TruthSkeletonEndingEarlyIsAnOptionError) {
       << text;
 }
 
-// Issue 6's "no worse on tpose": without a contact the refined graph must
-// not cost the posture anything, and the carried labels must not drift (a
-// label kept against the capsules for a non-adjacent part spreads from frame
-// set to frame set, and the fit follows it).
 // posture.extremum_labels=veto end to end (README, "Crossing hands"). With
 // the previous blob's truth labels the labels are right, so what is left is
 // the tracking: on arms_cross seed 6 nearness alone gives each hand the other
@@ -725,6 +721,10 @@ TEST(Mvs, LabelVetoKeepsCrossingHandsGivenRightLabels) {
   }
 }
 
+// Issue 6's "no worse on tpose": without a contact the refined graph must
+// not cost the posture anything, and the carried labels must not drift (a
+// label kept against the capsules for a non-adjacent part spreads from frame
+// set to frame set, and the fit follows it).
 TEST(Mvs, NoWorseOnTPose) {
   const MvsAndNaiveRuns r = RunBoth("tpose");
   const Json& with = r.mvs_summary;

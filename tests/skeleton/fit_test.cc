@@ -19,10 +19,6 @@ namespace {
 
 BodyDimensions Dims() { return DimensionsFromHeight(1.75, ProportionOptions()); }
 
-// The tests below were written for the landmark fit, and turn the wrist pull
-// and the surface term on where they test them.
-FitOptions LandmarkFit() { return LandmarkFitOptions(); }
-
 // A posture far from the rest pose but anatomically plausible.
 PostureParams SomePosture() {
   PostureParams q = RestPosture({0.3, -0.2, 0.98}, 0.8);
@@ -124,7 +120,7 @@ TEST(Fit, RecoversAKnownPostureFromExactLandmarks) {
   PostureParams q = truth;
   for (int p = kDofSpine; p < kNumDof; ++p) q[p] *= 0.5;
   q[kDofRootTx] += 0.05;
-  FitOptions o = LandmarkFit();
+  FitOptions o = LandmarkFitOptions();
   o.temporal_weight = 0;
   o.spine_straight_weight = 0;
   o.joint_limits = true;  // from so far away a mirrored elbow is a local minimum
@@ -141,7 +137,7 @@ TEST(Fit, RecoversWithTheTemporalTermFromANearbyStart) {
   PostureParams q = truth;
   for (int p = kDofSpine; p < kNumDof; ++p) q[p] *= 0.8;
   const FitSummary s = FitPosture(d, IntersectionPairs(d, RestPosture({0, 0, 1}, 0)),
-                                  ExactTargets(d, truth), LandmarkFit(), &q);
+                                  ExactTargets(d, truth), LandmarkFitOptions(), &q);
   EXPECT_TRUE(s.usable()) << s.BriefReport();
   ExpectJointsNear(d, q, want, 0.02);
 }
@@ -173,7 +169,7 @@ TEST(Fit, IntersectionTermPushesIntersectingSegmentsApart) {
   LandmarkTargets t = ExactTargets(d, start);
   t.valid[kLmLHand] = false;
   t.valid[kNumPrimary + 1] = false;  // left wrist
-  FitOptions o = LandmarkFit();
+  FitOptions o = LandmarkFitOptions();
   o.temporal_weight = 0;
   PostureParams q = start;
   const FitSummary s = FitPosture(d, pairs, t, o, &q);
@@ -264,11 +260,11 @@ TEST(Fit, AutomaticDerivativesMatchNumericOnes) {
   ASSERT_LT(dist, d.radius[kTorso] + d.radius[kLForearm] - 0.05);
   ASSERT_TRUE(s > 0.02 && s < 0.98 && u > 0.02 && u < 0.98) << s << " " << u;
   ExpectJacobiansMatch(
-      internal::PostureCost(d, {{kTorso, kLForearm}}, t, LandmarkFit(), start), q);
+      internal::PostureCost(d, {{kTorso, kLForearm}}, t, LandmarkFitOptions(), start), q);
   // Every term on a generic posture without contacts.
   ExpectJacobiansMatch(
       internal::PostureCost(d, IntersectionPairs(d, RestPosture({0, 0, 1}, 0)), t,
-                            LandmarkFit(), start),
+                            LandmarkFitOptions(), start),
       SomePosture());
 }
 
@@ -287,7 +283,7 @@ TEST(Fit, PrunedPairTermsAreBitIdenticalToFullJets) {
     PostureParams q = trial % 2 ? SomePosture() : ForearmThroughTorso();
     const double spread = trial < 100 ? 0.3 : 1.5;
     for (int p = kDofRootRx; p < kNumDof; ++p) q[p] += spread * u(rng);
-    const internal::PostureCost pruned(d, pairs, t, LandmarkFit(), SomePosture());
+    const internal::PostureCost pruned(d, pairs, t, LandmarkFitOptions(), SomePosture());
     const int n = pruned.num_residuals();
     const AgainstReference e = EvaluateAgainstReference(
         pruned, &internal::PostureCost::prune_separated_pairs, q);
@@ -399,7 +395,7 @@ TEST(Fit, SurfaceTermTurnsATwistedPelvisBack) {
     return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0));
   };
   ASSERT_GT(pelvis_turn(start), 0.49);
-  FitOptions o = LandmarkFit();
+  FitOptions o = LandmarkFitOptions();
   PostureParams q = start;
   FitPosture(d, pairs, ExactTargets(d, truth), o, &q, nullptr, &blob);
   EXPECT_GT(pelvis_turn(q), 0.15) << "eq. (1) alone should leave the pelvis turned";
@@ -429,7 +425,7 @@ TEST(Fit, LandmarkLossLetsTheSurfaceOutvoteAWrongHeadLandmark) {
   auto head_error = [&](const PostureParams& q) {
     return (ForwardKinematics(d, q).joints[kJHead] - want.joints[kJHead]).norm();
   };
-  FitOptions o = LandmarkFit();
+  FitOptions o = LandmarkFitOptions();
   o.surface_weight = 10;
   PostureParams q = truth;
   FitPosture(d, pairs, t, o, &q, nullptr, &blob);
@@ -454,7 +450,7 @@ TEST(Fit, SurfaceAndLossTermsHaveExactDerivatives) {
   LandmarkTargets t = ExactTargets(d, SomePosture());
   t.position[kLmLHand] += Eigen::Vector3d(0.05, -0.08, 0.02);
   t.position[kNumPrimary + kLmRKnee] += Eigen::Vector3d(0.02, 0.01, 0.0);
-  FitOptions o = LandmarkFit();
+  FitOptions o = LandmarkFitOptions();
   o.surface_weight = 3;
   o.landmark_loss_m = 0.05;
   o.wrist_straight_weight = 0.5;
@@ -471,7 +467,7 @@ TEST(Fit, SurfaceAndLossTermsHaveExactDerivatives) {
     ASSERT_GT(outside, 30) << "the comparison should cover the surface term";
     ExpectJacobiansMatch(cost, q);
   }
-  FitOptions off = LandmarkFit();
+  FitOptions off = LandmarkFitOptions();
   EXPECT_EQ(FitResiduals(d, {}, t, off, q, q, &blob), FitResiduals(d, {}, t, off, q, q));
   // The default fit has the surface term (300 samples) and the wrist pull (2)
   // on top of the landmark fit's residuals.
@@ -502,7 +498,7 @@ TEST(Fit, EnvelopeSurfaceDerivativesMatchTheFullJets) {
   for (int trial = 0; trial < 60; ++trial) {
     PostureParams q = SomePosture();
     for (int p = kDofRootRx; p < kNumDof; ++p) q[p] += (trial < 30 ? 0.2 : 0.8) * u(rng);
-    FitOptions o = LandmarkFit();
+    FitOptions o = LandmarkFitOptions();
     o.surface_weight = 2;
     o.surface_rule = trial % 2 ? "surface" : "axis";
     o.surface_labels = trial % 3 == 0;
@@ -571,7 +567,7 @@ TEST(Fit, SurfaceRuleChoosesTheCapsuleAnOutsidePointPulls) {
   }
   ASSERT_TRUE(found) << "no point between the forearm and the chest";
   const std::vector<Eigen::Vector3f> blob = {p.cast<float>()};
-  FitOptions o = LandmarkFit();
+  FitOptions o = LandmarkFitOptions();
   o.surface_weight = 1;  // one sample: the residual is the gap itself
   o.surface_samples = 1;
   EXPECT_EQ(FitOptions().surface_rule, "surface");  // the default
@@ -599,7 +595,7 @@ TEST(Fit, SurfaceLabelsLetALabelledPointPullItsOwnCapsule) {
   ASSERT_LT(torso.SignedDistance(p), -0.05);
   ASSERT_GT(fa.SignedDistance(p), 0.03);
   const std::vector<Eigen::Vector3f> blob = {p.cast<float>()};
-  FitOptions o = LandmarkFit();
+  FitOptions o = LandmarkFitOptions();
   o.surface_weight = 1;  // one sample: the residual is the gap itself
   o.surface_samples = 1;
   o.surface_rule = "surface";
@@ -635,7 +631,7 @@ TEST(Fit, WristStraightPullUnfoldsAHandTheRingsDoNotSee) {
   start[kDofLWrist] = 0.8;
   start[kDofLElbow] += 0.3;  // so that the fold is not where the tip wants it
   const auto pairs = IntersectionPairs(d, RestPosture({0, 0, 1}, 0));
-  FitOptions o = LandmarkFit();
+  FitOptions o = LandmarkFitOptions();
   PostureParams q = start;
   FitPosture(d, pairs, t, o, &q);
   EXPECT_GT(std::abs(q[kDofLWrist]), 0.4) << "without the pull the fold should stay";
@@ -646,7 +642,7 @@ TEST(Fit, WristStraightPullUnfoldsAHandTheRingsDoNotSee) {
   EXPECT_LT(std::abs(q[kDofLWrist]), 0.2) << s.BriefReport();
   EXPECT_LT((ForwardKinematics(d, q).landmarks[kLmLHand] - tip).norm(), 0.02);
   // The residuals: two more, the weight times each wrist's angle.
-  FitOptions off = LandmarkFit();
+  FitOptions off = LandmarkFitOptions();
   const std::vector<double> r0 = FitResiduals(d, pairs, t, off, start, q);
   const std::vector<double> r1 = FitResiduals(d, pairs, t, o, start, q);
   ASSERT_EQ(r1.size(), r0.size() + 2);
@@ -696,7 +692,7 @@ TEST(Fit, SummaryStartsPessimisticAndBadOptionsThrow) {
       {"landmark_loss_m", [](FitOptions* o) { o->landmark_loss_m = std::nan(""); }},
   };
   for (const auto& [name, set] : cases) {
-    FitOptions o = LandmarkFit();
+    FitOptions o = LandmarkFitOptions();
     set(&o);
     std::string w;
     EXPECT_FALSE(o.Check(&w)) << name;

@@ -18,13 +18,10 @@ using test::BodyCloud;
 using test::MakeTestBody;
 
 // The tracker with the landmark fit (skeleton/fit.h LandmarkFitOptions).
-const PostureTrackerOptions& LandmarkFitTracker() {
-  static const PostureTrackerOptions options = [] {
-    PostureTrackerOptions o;
-    o.fit = LandmarkFitOptions();
-    return o;
-  }();
-  return options;
+PostureTrackerOptions LandmarkFitTracker() {
+  PostureTrackerOptions o;
+  o.fit = LandmarkFitOptions();
+  return o;
 }
 
 PostureEstimate UpdateWith(PostureTracker* t, const BodyCloud& b) {
