@@ -315,32 +315,31 @@ TEST(Mvs, IssueFiguresOnHandOnHip) { ExpectIssueFigures("hand_on_hip"); }
 
 // Met on this seed (10.5% of the invalid edges kept, 96.9% of the valid ones)
 // since the surface fit and the wrist pull became the defaults
-// (skeleton/fit.h), and on the mean over seeds, not on every seed: seeds
-// 1-72 keep 5.9-52.9% (mean 17.3%, pooled 17.5%; 18 seeds above 20%), every
-// seed at least 95.3% of the valid ones. With the landmark fit it was 21.7%
-// (31 above 20%), and this test was disabled. The seeds above 20% are those
-// where the arm that passes behind is lost at the crossing (the left hand
-// and elbow 0.35-0.5 m off in the hold on the worst five, 46-53% kept),
-// which decides a seed one way or the other on small changes. The history
-// (README, Known limits): before the surface fit, on seeds 1-48 the defaults
-// kept 8.6-49.5% (mean 20.8%). Nearly all the edges left join two points outside the
-// band, one of them on a region the vote labelled wholesale as the part it touches (the
-// left hand as the right upper arm): the fitted posture is the gap, not the refinement.
-// With the previous blob's truth labels (mvs.label.previous_source=truth) the same vote
-// and refinement keep 2-5%, on the truth skeleton's capsules (truth_skeleton) 4-10% on
-// both scenarios (seeds 1-12). The hands' labels swap where they pass each other
-// (views/votes.csv at frame set 52 of seed 1: each camera's votes for hand
-// points about half wrong, with DIS at any preset or Farneback: two ~15 px
-// hands moving ~10 px per frame set in opposite directions; mvs.hands now
-// gives them back to their own hand, CrossingHandsKeepTheirOwnLabels), AGEX puts both
-// hand extrema on one hand, or the tracker gives them to the hands by
-// nearness to the previous posture and swaps them, the carried votes spread
-// the swap. How exact the posture
-// would have to be (ADisplacedTruthSkeletonLosesTheContacts below, README):
-// the truth skeleton's arm joints displaced at random by 1 / 2 / 4 cm per
-// axis keep 20 / 25 / 34% with "between". The contact points are all of it:
-// their truth labels alone meet the figures
-// (TruthAtTheContactsAloneMeetsTheIssueFigures below).
+// (skeleton/fit.h), and on the mean over seeds, not on every seed: seeds 1-72
+// keep 5.9-52.9% (mean 17.3%, pooled 17.5%; 18 seeds above 20%), every seed at
+// least 95.3% of the valid ones. With the landmark fit it was 21.7% (31 above
+// 20%), and this test was disabled. The seeds above 20% are those where the arm
+// that passes behind is lost at the crossing (the left hand and elbow 0.35-0.5
+// m off in the hold on the worst five, 46-53% kept), which decides a seed one
+// way or the other on small changes. The history (README, Known limits): before
+// the surface fit, on seeds 1-48 the defaults kept 8.6-49.5% (mean 20.8%).
+// Nearly all the edges left join two points outside the band, one of them on a
+// region the vote labelled wholesale as the part it touches (the left hand as
+// the right upper arm): the fitted posture is the gap, not the refinement. With
+// the previous blob's truth labels (mvs.label.previous_source=truth) the same
+// vote and refinement keep 2-5%, on the truth skeleton's capsules
+// (truth_skeleton) 4-10% on both scenarios (seeds 1-12). The hands' labels swap
+// where they pass each other (views/votes.csv at frame set 52 of seed 1: each
+// camera's votes for hand points about half wrong, with DIS at any preset or
+// Farneback: two ~15 px hands moving ~10 px per frame set in opposite
+// directions; mvs.hands now gives them back to their own hand,
+// CrossingHandsKeepTheirOwnLabels), AGEX puts both hand extrema on one hand, or
+// the tracker gives them to the hands by nearness to the previous posture and
+// swaps them, the carried votes spread the swap. How exact the posture would
+// have to be (ADisplacedTruthSkeletonLosesTheContacts below, README): the truth
+// skeleton's arm joints displaced at random by 1 / 2 / 4 cm per axis keep 20 /
+// 25 / 34% with "between". The contact points are all of it: their truth labels
+// alone meet the figures (TruthAtTheContactsAloneMeetsTheIssueFigures below).
 TEST(Mvs, IssueFiguresOnArmsCross) { ExpectIssueFigures("arms_cross"); }
 
 // The scenario's 3 s sequence run with the previous blob's labels from

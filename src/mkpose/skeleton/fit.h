@@ -90,16 +90,16 @@ struct FitOptions {
   // arms_cross, and the resting hand of hand_on_hip does worse.
   double surface_weight = 2.0;
   int surface_samples = 300;
-  // Which capsule a sample outside every capsule pulls. "axis": the
-  // one with the nearest axis, so a hand on the fat pelvis keeps its own
-  // points; but then the chest's points beside a forearm lying on it pull
-  // the thin forearm into the chest. "surface": the one with the nearest
-  // surface (axis distance - radius), so each sample's residual is the signed
-  // distance to the union of the capsules (the default). Synthetic, 3 s, surface_weight
-  // 10 with landmark_loss_m 0.1, `mkpose compare` of the two rules (README, "Fitting the
-  // blob's surface"): arms_cross (seeds 1-48) all-joint truth p90 83 -> 60 mm, better on
-  // 38 seeds, worse on 2; hand_on_hip (seeds 1-24) 58 -> 55 mm, but the resting arm's
-  // elbow p90 66 -> 103 mm.
+  // Which capsule a sample outside every capsule pulls. "axis": the one with
+  // the nearest axis, so a hand on the fat pelvis keeps its own points; but
+  // then the chest's points beside a forearm lying on it pull the thin forearm
+  // into the chest. "surface": the one with the nearest surface (axis distance
+  // minus radius), so each sample's residual is the signed distance to the union of
+  // the capsules (the default). Synthetic, 3 s, surface_weight 10 with
+  // landmark_loss_m 0.1, `mkpose compare` of the two rules (README, "Fitting
+  // the blob's surface"): arms_cross (seeds 1-48) all-joint truth p90 83 -> 60
+  // mm, better on 38 seeds, worse on 2; hand_on_hip (seeds 1-24) 58 -> 55 mm,
+  // but the resting arm's elbow p90 66 -> 103 mm.
   std::string surface_rule = "surface";
   // Beyond eq. (1) and sec. 2.1 (whose labels trim the graph only): with the
   // surface term on and the MVS running, a sample the MVS labelled with one
