@@ -34,7 +34,7 @@ const Sequence& GetSequence(int spacing_mm) {
 // Update() per frame set over the wave, after a T-pose initialisation
 // (untimed). Counters: mean sub-stage ms and LM iterations per fit.
 // BM_PostureUpdateSurface: the same with FitOptions::surface_weight 10 and
-// landmark_loss_m 0.1 (the README's setting for the blob's surface).
+// landmark_loss_m 0.1 (docs/EXPERIMENTS.md's setting for the blob's surface).
 void PostureUpdate(benchmark::State& state, const PostureTrackerOptions& options) {
   const Sequence& s = GetSequence(static_cast<int>(state.range(0)));
   PostureTracker tracker(options);
@@ -72,7 +72,7 @@ void BM_PostureUpdateSurface(benchmark::State& state) {
   o.fit.landmark_loss_m = 0.1;
   PostureUpdate(state, o);
 }
-// BM_PostureUpdateSurfaceRule: the README's setting for the posture, the
+// BM_PostureUpdateSurfaceRule: docs/EXPERIMENTS.md's setting for the posture, the
 // surface term at 2 with the nearest-surface rule and no landmark loss.
 void BM_PostureUpdateSurfaceRule(benchmark::State& state) {
   PostureTrackerOptions o = LandmarkFit();
@@ -81,7 +81,7 @@ void BM_PostureUpdateSurfaceRule(benchmark::State& state) {
   PostureUpdate(state, o);
 }
 // BM_PostureUpdateSurfaceWrist: the surface term at 2 with the `surface` rule
-// and the wrist pull at 0.5 (the fit of the README's lowest edge figures, and
+// and the wrist pull at 0.5 (the fit of docs/EXPERIMENTS.md's lowest edge figures, and
 // the default fit since 2026-12-24, which also has the MVS labels).
 void BM_PostureUpdateSurfaceWrist(benchmark::State& state) {
   PostureTrackerOptions o = LandmarkFit();

@@ -321,7 +321,7 @@ TEST(Mvs, IssueFiguresOnHandOnHip) { ExpectIssueFigures("hand_on_hip"); }
 // 20%), and this test was disabled. The seeds above 20% are those where the arm
 // that passes behind is lost at the crossing (the left hand and elbow 0.35-0.5
 // m off in the hold on the worst five, 46-53% kept), which decides a seed one
-// way or the other on small changes. The history (README, Known limits): before
+// way or the other on small changes. The history (docs/EXPERIMENTS.md): before
 // the surface fit, on seeds 1-48 the defaults kept 8.6-49.5% (mean 20.8%).
 // Nearly all the edges left join two points outside the band, one of them on a
 // region the vote labelled wholesale as the part it touches (the left hand as
@@ -336,10 +336,10 @@ TEST(Mvs, IssueFiguresOnHandOnHip) { ExpectIssueFigures("hand_on_hip"); }
 // CrossingHandsKeepTheirOwnLabels), AGEX puts both hand extrema on one hand, or
 // the tracker gives them to the hands by nearness to the previous posture and
 // swaps them, the carried votes spread the swap. How exact the posture would
-// have to be (ADisplacedTruthSkeletonLosesTheContacts below, README): the truth
-// skeleton's arm joints displaced at random by 1 / 2 / 4 cm per axis keep 20 /
-// 25 / 34% with "between". The contact points are all of it: their truth labels
-// alone meet the figures (TruthAtTheContactsAloneMeetsTheIssueFigures below).
+// have to be (ADisplacedTruthSkeletonLosesTheContacts below, docs/EXPERIMENTS.md): the
+// truth skeleton's arm joints displaced at random by 1 / 2 / 4 cm per axis keep 20 / 25 /
+// 34% with "between". The contact points are all of it: their truth labels alone meet the
+// figures (TruthAtTheContactsAloneMeetsTheIssueFigures below).
 TEST(Mvs, IssueFiguresOnArmsCross) { ExpectIssueFigures("arms_cross"); }
 
 // The scenario's 3 s sequence run with the previous blob's labels from
@@ -632,7 +632,7 @@ TEST(Mvs, CapsulesOnTheTruthSkeletonMeetTheFiguresOnArmsCross) {
 // run or anew in every frame set, the capsules lose the contact points: on
 // seeds 1-12 the previous blob's contact labels fall from 70% right to 45%
 // (offsets, 2 draws) and 53% (jitter), and the invalid edges kept rise from
-// 18% to 37% (26-47% by draw) and 40% (README, issue 6's limits; measured
+// 18% to 37% (26-47% by draw) and 40% (docs/EXPERIMENTS.md, issue 6's limits; measured
 // with contact_edges = between); on this seed with noise seed 1's offsets,
 // 74% -> 36% and, with the default leaf band, 4% -> 29% (33% without
 // mvs.hands). Jitter costs the contact labels too (74% -> 58%), but no longer
@@ -700,7 +700,7 @@ TEST(Mvs, TruthSkeletonEndingEarlyIsAnOptionError) {
       << text;
 }
 
-// posture.extremum_labels=veto end to end (README, "Crossing hands"). With
+// posture.extremum_labels=veto end to end (docs/EXPERIMENTS.md, "Crossing hands"). With
 // the previous blob's truth labels the labels are right, so what is left is
 // the tracking: on arms_cross seed 6 nearness alone gives each hand the other
 // hand's tip where they cross and both are lost for the hold (truth p90 0.47

@@ -60,7 +60,7 @@ struct RefineOptions {
   // seeds above 20%; all-joint p90 error vs Vicon; mkpose compare on the
   // sets for the posture; measured before mvs.hands and
   // mvs.label.hand_keep_margin_m, which bring arms_cross to 20.8% on seeds
-  // 1-48, README):
+  // 1-48, docs/EXPERIMENTS.md):
   //                         invalid kept             valid kept  all-joint p90
   //   off (sec. 2.2 rules)  46.3% (24) / 68.0% (24)  >= 98.3%
   //   between, 0.1          20.7% (9) / 44.8% (24)   >= 97.5%    11.8 / 15.3 cm
@@ -84,7 +84,7 @@ struct RefineOptions {
   // 2-5%, "between" 7-13%, "all" 1-4%, the rules alone 18-30% (seeds 1-12).
   // 0.08 since the surface fit became the default (skeleton/fit.h): with it,
   // 0.06 / 0.07 / 0.08 / 0.1 keep 22.7 / 22.2 / 21.0 / 24.5% on arms_cross
-  // (seeds 1-48, without the wrist pull; README), differences smaller than
+  // (seeds 1-48, without the wrist pull; docs/EXPERIMENTS.md), differences smaller than
   // those between seeds; the figures above were measured at 0.1, the
   // default before.
   double contact_fraction = 0.08;

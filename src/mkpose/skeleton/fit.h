@@ -58,7 +58,7 @@ struct FitOptions {
   // off while the hand's tip is within 4-9 cm). At 1 a wrist bent 0.1 rad
   // costs what a landmark 10 cm off does. The synthetic bodies do bend their
   // wrists (arms_cross turns each hand across the other arm), so there the
-  // pull works against the truth; measured in README.md ("Fitting the blob's
+  // pull works against the truth; measured in docs/EXPERIMENTS.md ("Fitting the blob's
   // surface"). With surface_weight 2 it costs the resting wrist of
   // hand_on_hip (p90 60 -> 87 mm at 0.5), and it loses the right hand in
   // PostureTracker's occlusion test (48 cm off at the end, 4 cm without the
@@ -72,7 +72,7 @@ struct FitOptions {
   // surface_weight 2 (`surface`), the pull at 0.5 and contact_fraction 0.07
   // (arms_cross seeds 1-72, 3 s): 20.4% of the naive graph's invalid edges
   // kept instead of 16.9% with the pull everywhere, so the pull's gain there
-  // is not only where the ring is lost (README).
+  // is not only where the ring is lost (docs/EXPERIMENTS.md).
   bool wrist_straight_without_ring_only = false;
   // Beyond eq. (1): the blob's surface. Eq. (1) sees the body only through its
   // 14 landmarks, and between the neck and the knees there is none, so the
@@ -84,7 +84,7 @@ struct FitOptions {
   // term is the weight squared times the mean squared gap, whatever the sample
   // count. The tracker passes the blob to its tracking fits only (not to the
   // T-pose initialisation, whose radii are measured after it); 0 = paper.
-  // Measured in README.md ("Fitting the blob's surface"): 10 with
+  // Measured in docs/EXPERIMENTS.md ("Fitting the blob's surface"): 10 with
   // landmark_loss_m 0.1 halves the all-joint p90 error on the contact
   // scenarios, but the naive graph then does as well as the MVS on
   // arms_cross, and the resting hand of hand_on_hip does worse.
@@ -96,7 +96,7 @@ struct FitOptions {
   // into the chest. "surface": the one with the nearest surface (axis distance
   // minus radius), so each sample's residual is the signed distance to the union of
   // the capsules (the default). Synthetic, 3 s, surface_weight 10 with
-  // landmark_loss_m 0.1, `mkpose compare` of the two rules (README, "Fitting
+  // landmark_loss_m 0.1, `mkpose compare` of the two rules (docs/EXPERIMENTS.md, "Fitting
   // the blob's surface"): arms_cross (seeds 1-48) all-joint truth p90 83 -> 60
   // mm, better on 38 seeds, worse on 2; hand_on_hip (seeds 1-24) 58 -> 55 mm,
   // but the resting arm's elbow p90 66 -> 103 mm.
@@ -108,7 +108,7 @@ struct FitOptions {
   // point inside the right upper arm's capsule still pulls the left
   // forearm); unlabelled samples follow surface_rule. Synthetic arms_cross,
   // 3 s, surface_weight 2 with the "surface" rule and
-  // mvs.refine.contact_fraction 0.08 (README, "The setting to use for the
+  // mvs.refine.contact_fraction 0.08 (docs/EXPERIMENTS.md, "The setting to use for the
   // posture"): all-joint truth p90 101 -> 72 mm on seeds 1-48 (better on 22,
   // worse on 8), 105 -> 81 mm on seeds 49-72, both elbows' p90 better
   // (p < 0.02), the edge figures the same.

@@ -86,7 +86,7 @@ struct PostureTrackerOptions {
   // Synthetic arms_cross (3 s, seeds 1-72): "veto" halves the all-joint truth
   // p90 (~195 -> ~89 mm) but keeps ~30% of the naive graph's invalid edges
   // instead of ~22% (the tracked arm's capsules reach into the contact and
-  // their labels spill; README); hand_on_hip, tpose, wave, turn, tool and
+  // their labels spill; docs/EXPERIMENTS.md); hand_on_hip, tpose, wave, turn, tool and
   // two_workers are unchanged. Off by default for that.
   std::string extremum_labels = "off";
   // Tracking: a label lost for a while searches farther than
