@@ -72,8 +72,8 @@ void BM_PostureUpdateSurface(benchmark::State& state) {
   o.fit.landmark_loss_m = 0.1;
   PostureUpdate(state, o);
 }
-// BM_PostureUpdateSurfaceRule: docs/EXPERIMENTS.md's setting for the posture, the
-// surface term at 2 with the nearest-surface rule and no landmark loss.
+// BM_PostureUpdateSurfaceRule: docs/EXPERIMENTS.md's setting for the posture,
+// the surface term at 2 with the nearest-surface rule and no landmark loss.
 void BM_PostureUpdateSurfaceRule(benchmark::State& state) {
   PostureTrackerOptions o = LandmarkFit();
   o.fit.surface_weight = 2;
@@ -81,8 +81,9 @@ void BM_PostureUpdateSurfaceRule(benchmark::State& state) {
   PostureUpdate(state, o);
 }
 // BM_PostureUpdateSurfaceWrist: the surface term at 2 with the `surface` rule
-// and the wrist pull at 0.5 (the fit of docs/EXPERIMENTS.md's lowest edge figures, and
-// the default fit since 2026-12-24, which also has the MVS labels).
+// and the wrist pull at 0.5 (the fit of docs/EXPERIMENTS.md's lowest edge
+// figures, and the default fit since 2026-12-24, which also has the MVS
+// labels).
 void BM_PostureUpdateSurfaceWrist(benchmark::State& state) {
   PostureTrackerOptions o = LandmarkFit();
   o.fit.surface_weight = 2;

@@ -336,10 +336,11 @@ TEST(Mvs, IssueFiguresOnHandOnHip) { ExpectIssueFigures("hand_on_hip"); }
 // CrossingHandsKeepTheirOwnLabels), AGEX puts both hand extrema on one hand, or
 // the tracker gives them to the hands by nearness to the previous posture and
 // swaps them, the carried votes spread the swap. How exact the posture would
-// have to be (ADisplacedTruthSkeletonLosesTheContacts below, docs/EXPERIMENTS.md): the
-// truth skeleton's arm joints displaced at random by 1 / 2 / 4 cm per axis keep 20 / 25 /
-// 34% with "between". The contact points are all of it: their truth labels alone meet the
-// figures (TruthAtTheContactsAloneMeetsTheIssueFigures below).
+// have to be (ADisplacedTruthSkeletonLosesTheContacts below,
+// docs/EXPERIMENTS.md): the truth skeleton's arm joints displaced at random by
+// 1 / 2 / 4 cm per axis keep 20 / 25 / 34% with "between". The contact points
+// are all of it: their truth labels alone meet the figures
+// (TruthAtTheContactsAloneMeetsTheIssueFigures below).
 TEST(Mvs, IssueFiguresOnArmsCross) { ExpectIssueFigures("arms_cross"); }
 
 // The scenario's 3 s sequence run with the previous blob's labels from
@@ -628,16 +629,16 @@ TEST(Mvs, CapsulesOnTheTruthSkeletonMeetTheFiguresOnArmsCross) {
 
 // How exact the posture must be (mvs.label.skeleton_offset_m and
 // skeleton_jitter_m displace the truth skeleton's joints before the capsules
-// are put on them). Displaced by 4 cm per axis, by one offset for the whole
-// run or anew in every frame set, the capsules lose the contact points: on
-// seeds 1-12 the previous blob's contact labels fall from 70% right to 45%
-// (offsets, 2 draws) and 53% (jitter), and the invalid edges kept rise from
-// 18% to 37% (26-47% by draw) and 40% (docs/EXPERIMENTS.md, issue 6's limits; measured
-// with contact_edges = between); on this seed with noise seed 1's offsets,
-// 74% -> 36% and, with the default leaf band, 4% -> 29% (33% without
-// mvs.hands). Jitter costs the contact labels too (74% -> 58%), but no longer
-// the edges: mvs.hands gives the jittered hands' labels back to their own
-// hand (9% kept; 27% with mvs.hands.separate=false). The test checks that the
+// are put on them). Displaced by 4 cm per axis, by one offset for the whole run
+// or anew in every frame set, the capsules lose the contact points: on seeds
+// 1-12 the previous blob's contact labels fall from 70% right to 45% (offsets,
+// 2 draws) and 53% (jitter), and the invalid edges kept rise from 18% to 37%
+// (26-47% by draw) and 40% (docs/EXPERIMENTS.md, issue 6's limits; measured
+// with contact_edges = between); on this seed with noise seed 1's offsets, 74%
+// -> 36% and, with the default leaf band, 4% -> 29% (33% without mvs.hands).
+// Jitter costs the contact labels too (74% -> 58%), but no longer the edges:
+// mvs.hands gives the jittered hands' labels back to their own hand (9% kept;
+// 27% with mvs.hands.separate=false). The test checks that the
 // options reach the labelling (at least 10 points of the contact labels
 // each), that a fixed offset costs at least 10 points of the edges, and that
 // with jitter the issue's figure still holds.
@@ -700,12 +701,12 @@ TEST(Mvs, TruthSkeletonEndingEarlyIsAnOptionError) {
       << text;
 }
 
-// posture.extremum_labels=veto end to end (docs/EXPERIMENTS.md, "Crossing hands"). With
-// the previous blob's truth labels the labels are right, so what is left is
-// the tracking: on arms_cross seed 6 nearness alone gives each hand the other
-// hand's tip where they cross and both are lost for the hold (truth p90 0.47
-// m each); with the veto the labels on the tips decide and both are kept
-// (0.11 / 0.03 m). Over seeds 1-24 the veto kept both hands on all 9 seeds
+// posture.extremum_labels=veto end to end (docs/EXPERIMENTS.md, "Crossing
+// hands"). With the previous blob's truth labels the labels are right, so what
+// is left is the tracking: on arms_cross seed 6 nearness alone gives each hand
+// the other hand's tip where they cross and both are lost for the hold (truth
+// p90 0.47 m each); with the veto the labels on the tips decide and both are
+// kept (0.11 / 0.03 m). Over seeds 1-24 the veto kept both hands on all 9 seeds
 // where nearness lost them and was nowhere worse by more than 1 cm.
 TEST(Mvs, LabelVetoKeepsCrossingHandsGivenRightLabels) {
   const fs::path sequence = SyntheticSequence("arms_cross", 3.0, 6);

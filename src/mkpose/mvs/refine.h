@@ -84,9 +84,9 @@ struct RefineOptions {
   // 2-5%, "between" 7-13%, "all" 1-4%, the rules alone 18-30% (seeds 1-12).
   // 0.08 since the surface fit became the default (skeleton/fit.h): with it,
   // 0.06 / 0.07 / 0.08 / 0.1 keep 22.7 / 22.2 / 21.0 / 24.5% on arms_cross
-  // (seeds 1-48, without the wrist pull; docs/EXPERIMENTS.md), differences smaller than
-  // those between seeds; the figures above were measured at 0.1, the
-  // default before.
+  // (seeds 1-48, without the wrist pull; docs/EXPERIMENTS.md), differences
+  // smaller than those between seeds; the figures above were measured at 0.1,
+  // the default before.
   double contact_fraction = 0.08;
   std::string contact_edges = "leaf";
   void Register(OptionRegistry* registry, const std::string& prefix);

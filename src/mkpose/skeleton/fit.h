@@ -54,25 +54,25 @@ struct FitOptions {
   // straight. Where a forearm lies on another limb the wrist and elbow rings
   // are lost or gated for many frame sets, and the hand's tip alone lets the
   // model fold the hand about it, so the forearm's far end strays (synthetic
-  // arms_cross seed 4 with the surface term: the fitted left wrist 10-17 cm
-  // off while the hand's tip is within 4-9 cm). At 1 a wrist bent 0.1 rad
-  // costs what a landmark 10 cm off does. The synthetic bodies do bend their
-  // wrists (arms_cross turns each hand across the other arm), so there the
-  // pull works against the truth; measured in docs/EXPERIMENTS.md ("Fitting the blob's
-  // surface"). With surface_weight 2 it costs the resting wrist of
-  // hand_on_hip (p90 60 -> 87 mm at 0.5), and it loses the right hand in
-  // PostureTracker's occlusion test (48 cm off at the end, 4 cm without the
-  // pull; since posture.lost_min_geodesic_ratio, 1 cm). 0 = paper.
+  // arms_cross seed 4 with the surface term: the fitted left wrist 10-17 cm off
+  // while the hand's tip is within 4-9 cm). At 1 a wrist bent 0.1 rad costs
+  // what a landmark 10 cm off does. The synthetic bodies do bend their wrists
+  // (arms_cross turns each hand across the other arm), so there the pull works
+  // against the truth; measured in docs/EXPERIMENTS.md ("Fitting the blob's
+  // surface"). With surface_weight 2 it costs the resting wrist of hand_on_hip
+  // (p90 60 -> 87 mm at 0.5), and it loses the right hand in PostureTracker's
+  // occlusion test (48 cm off at the end, 4 cm without the pull; since
+  // posture.lost_min_geodesic_ratio, 1 cm). 0 = paper.
   double wrist_straight_weight = 0.5;
   // The wrist pull only where the fit has no wrist landmark (its ring lost or
   // gated): a found wrist ring with the hand's tip fixes the wrist's angle, so
   // the pull there only works against a bent wrist (the resting hand of
-  // hand_on_hip); without the ring the hand folds about its tip, which is
-  // what the pull is for. false: the pull on both wrists always. Measured with
+  // hand_on_hip); without the ring the hand folds about its tip, which is what
+  // the pull is for. false: the pull on both wrists always. Measured with
   // surface_weight 2 (`surface`), the pull at 0.5 and contact_fraction 0.07
-  // (arms_cross seeds 1-72, 3 s): 20.4% of the naive graph's invalid edges
-  // kept instead of 16.9% with the pull everywhere, so the pull's gain there
-  // is not only where the ring is lost (docs/EXPERIMENTS.md).
+  // (arms_cross seeds 1-72, 3 s): 20.4% of the naive graph's invalid edges kept
+  // instead of 16.9% with the pull everywhere, so the pull's gain there is not
+  // only where the ring is lost (docs/EXPERIMENTS.md).
   bool wrist_straight_without_ring_only = false;
   // Beyond eq. (1): the blob's surface. Eq. (1) sees the body only through its
   // 14 landmarks, and between the neck and the knees there is none, so the
@@ -94,24 +94,25 @@ struct FitOptions {
   // the nearest axis, so a hand on the fat pelvis keeps its own points; but
   // then the chest's points beside a forearm lying on it pull the thin forearm
   // into the chest. "surface": the one with the nearest surface (axis distance
-  // minus radius), so each sample's residual is the signed distance to the union of
-  // the capsules (the default). Synthetic, 3 s, surface_weight 10 with
-  // landmark_loss_m 0.1, `mkpose compare` of the two rules (docs/EXPERIMENTS.md, "Fitting
-  // the blob's surface"): arms_cross (seeds 1-48) all-joint truth p90 83 -> 60
-  // mm, better on 38 seeds, worse on 2; hand_on_hip (seeds 1-24) 58 -> 55 mm,
-  // but the resting arm's elbow p90 66 -> 103 mm.
+  // minus radius), so each sample's residual is the signed distance to the
+  // union of the capsules (the default). Synthetic, 3 s, surface_weight 10 with
+  // landmark_loss_m 0.1, `mkpose compare` of the two rules
+  // (docs/EXPERIMENTS.md, "Fitting the blob's surface"): arms_cross (seeds
+  // 1-48) all-joint truth p90 83 -> 60 mm, better on 38 seeds, worse on 2;
+  // hand_on_hip (seeds 1-24) 58 -> 55 mm, but the resting arm's elbow p90 66 ->
+  // 103 mm.
   std::string surface_rule = "surface";
   // Beyond eq. (1) and sec. 2.1 (whose labels trim the graph only): with the
-  // surface term on and the MVS running, a sample the MVS labelled with one
-  // of the blob's own segments pulls that segment's capsule onto it unless
-  // it lies inside it, whatever other capsule contains it (a left forearm
-  // point inside the right upper arm's capsule still pulls the left
-  // forearm); unlabelled samples follow surface_rule. Synthetic arms_cross,
-  // 3 s, surface_weight 2 with the "surface" rule and
-  // mvs.refine.contact_fraction 0.08 (docs/EXPERIMENTS.md, "The setting to use for the
-  // posture"): all-joint truth p90 101 -> 72 mm on seeds 1-48 (better on 22,
-  // worse on 8), 105 -> 81 mm on seeds 49-72, both elbows' p90 better
-  // (p < 0.02), the edge figures the same.
+  // surface term on and the MVS running, a sample the MVS labelled with one of
+  // the blob's own segments pulls that segment's capsule onto it unless it lies
+  // inside it, whatever other capsule contains it (a left forearm point inside
+  // the right upper arm's capsule still pulls the left forearm); unlabelled
+  // samples follow surface_rule. Synthetic arms_cross, 3 s, surface_weight 2
+  // with the "surface" rule and mvs.refine.contact_fraction 0.08
+  // (docs/EXPERIMENTS.md, "The setting to use for the posture"): all-joint
+  // truth p90 101 -> 72 mm on seeds 1-48 (better on 22, worse on 8), 105 -> 81
+  // mm on seeds 49-72, both elbows' p90 better (p < 0.02), the edge figures the
+  // same.
   bool surface_labels = true;
   // Beyond eq. (1): a Cauchy loss on each landmark's residual, with this
   // scale (m): a landmark this far off costs log 2 times its square, one

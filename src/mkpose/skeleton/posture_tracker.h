@@ -77,17 +77,17 @@ struct PostureTrackerOptions {
   // assigns by nearness alone; needs the MVS on). "off": nearness to the
   // prediction only. "veto": an extremum the vote labelled (the most frequent
   // label on it and its graph neighbours) may take only the landmark whose
-  // segment, or the segment it hangs from, that label is
-  // (geodesic/landmarks.h, ExtremumLabelMasks): where the hands cross, the
-  // nearest extremum to the left hand's prediction is often the right hand's
-  // tip, and when a hand lies on the other arm the extremum AGEX finds in its
-  // place is the elbow. "mirror": only the facing limb's labels veto (the
-  // right arm's for the left hand), so an elbow may still be its hand.
-  // Synthetic arms_cross (3 s, seeds 1-72): "veto" halves the all-joint truth
-  // p90 (~195 -> ~89 mm) but keeps ~30% of the naive graph's invalid edges
-  // instead of ~22% (the tracked arm's capsules reach into the contact and
-  // their labels spill; docs/EXPERIMENTS.md); hand_on_hip, tpose, wave, turn, tool and
-  // two_workers are unchanged. Off by default for that.
+  // segment, or the segment it hangs from, that label is (geodesic/landmarks.h,
+  // ExtremumLabelMasks): where the hands cross, the nearest extremum to the
+  // left hand's prediction is often the right hand's tip, and when a hand lies
+  // on the other arm the extremum AGEX finds in its place is the elbow.
+  // "mirror": only the facing limb's labels veto (the right arm's for the left
+  // hand), so an elbow may still be its hand. Synthetic arms_cross (3 s, seeds
+  // 1-72): "veto" halves the all-joint truth p90 (~195 -> ~89 mm) but keeps
+  // ~30% of the naive graph's invalid edges instead of ~22% (the tracked arm's
+  // capsules reach into the contact and their labels spill;
+  // docs/EXPERIMENTS.md); hand_on_hip, tpose, wave, turn, tool and two_workers
+  // are unchanged. Off by default for that.
   std::string extremum_labels = "off";
   // Tracking: a label lost for a while searches farther than
   // landmarks.max_jump_m (jump_growth_m); an extremum found only by that
