@@ -671,6 +671,51 @@ TEST(Fit, WristStraightPullUnfoldsAHandTheRingsDoNotSee) {
       << "the unconditional pull should straighten a wrist the rings see bent";
 }
 
+// One elbow ring 10 cm nearer its shoulder than the upper arm allows (as a
+// ring at a sharply bent elbow, docs/EXPERIMENTS.md): the landmark fit turns
+// the trunk, which no landmark between the neck and the knees holds, so as to
+// carry the shoulder away from the ring. The trunk's temporal pull keeps the
+// trunk where it started and lets the ring's residual stay instead; the
+// other joints stay where their landmarks are. At 0 the term is absent.
+TEST(Fit, TrunkTemporalPullHoldsTheTrunkAgainstAnElbowRingOff) {
+  const BodyDimensions d = Dims();
+  const PostureParams truth = SomePosture();
+  const ModelPose want = ForwardKinematics(d, truth);
+  LandmarkTargets t = ExactTargets(d, truth);
+  Eigen::Vector3d& elbow = t.position[kNumPrimary + kLmLElbow];
+  elbow += 0.10 * (want.joints[kJLShoulder] - elbow).normalized();
+  const auto pairs = IntersectionPairs(d, RestPosture({0, 0, 1}, 0));
+  auto shoulder_moved = [&](const FitOptions& o, PostureParams* q) {
+    *q = truth;
+    const FitSummary s = FitPosture(d, pairs, t, o, q);
+    EXPECT_TRUE(s.usable()) << s.BriefReport();
+    return (ForwardKinematics(d, *q).joints[kJLShoulder] - want.joints[kJLShoulder])
+        .norm();
+  };
+  FitOptions off = LandmarkFitOptions();
+  PostureParams q_off;
+  const double moved_off = shoulder_moved(off, &q_off);
+  EXPECT_GT(moved_off, 0.03) << "the landmark fit should turn the trunk";
+  FitOptions on = off;
+  on.trunk_temporal_weight = 1;
+  PostureParams q_on;
+  const double moved_on = shoulder_moved(on, &q_on);
+  EXPECT_LT(moved_on, 0.5 * moved_off);
+  // The right arm and the legs keep their landmarks either way.
+  const ModelPose got = ForwardKinematics(d, q_on);
+  for (int j : {kJRHand, kJRWrist, kJLFoot, kJRFoot, kJHead})
+    EXPECT_LT((got.joints[j] - want.joints[j]).norm(), 0.03) << j;
+  // The residuals: six more, after the temporal term's, each the weight
+  // times a trunk angle's change from the start.
+  const std::vector<double> r0 = FitResiduals(d, pairs, t, off, truth, q_on);
+  const std::vector<double> r1 = FitResiduals(d, pairs, t, on, truth, q_on);
+  ASSERT_EQ(r1.size(), r0.size() + 6);
+  const size_t first = 3 * kNumModelLandmarks + pairs.size() + (kNumDof - kDofRootRx);
+  for (int p = kDofRootRx; p < kDofSpine + 3; ++p)
+    EXPECT_DOUBLE_EQ(r1[first + p - kDofRootRx], q_on[p] - truth[p]) << p;
+  ASSERT_NE(q_on[kDofRootRx + 2], truth[kDofRootRx + 2]);  // else it says nothing
+}
+
 TEST(Fit, SummaryStartsPessimisticAndBadOptionsThrow) {
   FitSummary s;
   EXPECT_FALSE(s.usable());
@@ -688,6 +733,7 @@ TEST(Fit, SummaryStartsPessimisticAndBadOptionsThrow) {
       {"surface_samples", [](FitOptions* o) { o->surface_samples = 0; }},
       {"surface_rule", [](FitOptions* o) { o->surface_rule = "nearest"; }},
       {"wrist_straight_weight", [](FitOptions* o) { o->wrist_straight_weight = -1; }},
+      {"trunk_temporal_weight", [](FitOptions* o) { o->trunk_temporal_weight = -1; }},
       {"landmark_loss_m", [](FitOptions* o) { o->landmark_loss_m = -0.1; }},
       {"landmark_loss_m", [](FitOptions* o) { o->landmark_loss_m = std::nan(""); }},
   };

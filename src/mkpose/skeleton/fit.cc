@@ -32,6 +32,7 @@ bool FitOptions::Check(std::string* why) const {
   MKPOSE_CHECK_OPTION_GE(intersection_weight, 0.0);
   MKPOSE_CHECK_OPTION_GE(temporal_weight, 0.0);
   MKPOSE_CHECK_OPTION_GE(spine_straight_weight, 0.0);
+  MKPOSE_CHECK_OPTION_GE(trunk_temporal_weight, 0.0);
   MKPOSE_CHECK_OPTION_GE(wrist_straight_weight, 0.0);
   MKPOSE_CHECK_OPTION_GE(surface_weight, 0.0);
   MKPOSE_CHECK_OPTION_GE(surface_samples, 1);
@@ -61,6 +62,9 @@ void FitOptions::Register(OptionRegistry* r, const std::string& p) {
          "beyond eq. (1): pull of joint angles to the start posture (0 = paper)");
   r->Add(p + "spine_straight_weight", &spine_straight_weight,
          "beyond eq. (1): pull of the spine toward straight (0 = paper)");
+  r->Add(p + "trunk_temporal_weight", &trunk_temporal_weight,
+         "beyond eq. (1): further pull of the root rotation and the spine to the "
+         "start posture (0 = off)");
   r->Add(p + "wrist_straight_weight", &wrist_straight_weight,
          "beyond eq. (1): pull of each wrist toward straight (0 = paper)");
   r->Add(p + "wrist_straight_without_ring_only", &wrist_straight_without_ring_only,

@@ -80,6 +80,7 @@ struct PostureCost {
   int num_residuals() const {
     return 3 * static_cast<int>(active.size()) + static_cast<int>(pairs.size()) +
            (options.temporal_weight > 0 ? kNumDof - kDofRootRx : 0) +
+           (options.trunk_temporal_weight > 0 ? kDofSpine + 3 - kDofRootRx : 0) +
            (options.spine_straight_weight > 0 ? 3 : 0) +
            (options.wrist_straight_weight > 0 ? 2 : 0) + static_cast<int>(surface.size());
   }
@@ -141,6 +142,9 @@ struct PostureCost {
     if (options.temporal_weight > 0)
       for (int p = kDofRootRx; p < kNumDof; ++p)
         residual[k++] = T(options.temporal_weight) * (q[p] - T(start[p]));
+    if (options.trunk_temporal_weight > 0)  // root rotation and spine
+      for (int p = kDofRootRx; p < kDofSpine + 3; ++p)
+        residual[k++] = T(options.trunk_temporal_weight) * (q[p] - T(start[p]));
     if (options.spine_straight_weight > 0)
       for (int p = kDofSpine; p < kDofSpine + 3; ++p)
         residual[k++] = T(options.spine_straight_weight) * q[p];
