@@ -101,6 +101,7 @@ options:
   posture.fit.intersection_weight: 1
   posture.fit.temporal_weight: 0.02
   posture.fit.spine_straight_weight: 0.1
+  posture.fit.trunk_temporal_weight: 0
   posture.fit.wrist_straight_weight: 0.5
   posture.fit.wrist_straight_without_ring_only: false
   posture.fit.surface_weight: 2
