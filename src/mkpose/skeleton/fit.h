@@ -196,8 +196,8 @@ FitSummary FitPosture(const BodyDimensions& dims,
 
 // The residuals of the fit at q (double), for tests and diagnostics: 3 per
 // valid landmark, one per pair, then the temporal term against `start`, the
-// trunk's temporal term, the straight-spine term, the straight-wrist term and the surface
-// term's samples of `surface`.
+// trunk's temporal term, the straight-spine term, the straight-wrist term and
+// the surface term's samples of `surface`.
 std::vector<double> FitResiduals(const BodyDimensions& dims,
                                  const std::vector<std::pair<int, int>>& pairs,
                                  const LandmarkTargets& targets,
