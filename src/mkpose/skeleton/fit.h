@@ -44,17 +44,11 @@ struct FitOptions {
   // the trunk's turn is observed only through the limbs, and one elbow ring
   // off turns it: on synthetic hand_on_hip the kept resting arm turns it by
   // about 33 degrees (docs/EXPERIMENTS.md, "The trunk under hand_on_hip's
-  // resting hand"). Measured at 0.3 against 0 (3 s, truth medians, means
-  // over the seeds, seeds better / worse; README, "Fitting the blob's
-  // surface"): the shoulders 58.7 / 50.4 -> 41.9 / 32.9 mm on hand_on_hip
-  // (seeds 1-24; 22 / 2, 23 / 1), 33.6 / 32.6 -> 28.0 / 28.0 mm on
-  // arms_cross (seeds 1-72; 65 / 5, 68 / 4), 34.3 / 36.1 -> 30.2 / 30.1 mm
-  // on tpose (seeds 1-6; 6 / 0), the all-joint median better on hand_on_hip
-  // (20 / 4) and arms_cross (51 / 19); but the resting hand of hand_on_hip
-  // 26.6 -> 28.7 mm (3 / 21) and the head of arms_cross 35.0 -> 35.5 mm (25
-  // / 47), and issue 6's edge figures within chance (hand_on_hip 7.8 ->
-  // 8.5%, arms_cross 17.3 -> 15.9% of the invalid edges kept). Off by
-  // default: the hand in contact is what the MVS is for. 0 = off.
+  // resting hand"). At 0.3 the shoulders' truth medians are better on nearly
+  // every seed of hand_on_hip, arms_cross and tpose, but the resting hand's
+  // median is worse on 21 of 24 hand_on_hip seeds and issue 6's edge figures
+  // are within chance (the table: README, "Fitting the blob's surface"). Off
+  // by default: the hand in contact is what the MVS is for. 0 = off.
   double trunk_temporal_weight = 0.0;
   // The defaults of the wrist pull and of the surface term (surface_weight,
   // surface_rule, surface_labels), with mvs.refine.contact_fraction 0.08, are
