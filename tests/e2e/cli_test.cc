@@ -188,7 +188,7 @@ TEST(RunCli, RefusesWhatInfoRefuses) {
 // SIGTERM (or Ctrl-C) in the middle of a run or a sweep: exit 128 + the
 // signal, and nothing half-written left (no DIR, no DIR.partial/, no point's).
 TEST(RunCli, AnInterruptedRunOrSweepLeavesNothing) {
-  const fs::path seq = SyntheticSequence("tpose", 2.0);
+  const fs::path seq = SyntheticSequence("tpose", 3.0);
   const fs::path out = Scratch("interrupted");
   const std::string bin = MKPOSE_BINARY;
   // Started in the background, the signal sent once the run has begun.

@@ -209,7 +209,8 @@ TEST(Mvs, RestingHandIsKeptOnEverySeedBeyondChance) {
   const fs::path root = fs::path("hand_on_hip_sets");
   fs::path runs;  // the folder holding the two sets
   for (int seed = 1; seed <= 8; ++seed) {
-    const fs::path seq = SyntheticSequence("hand_on_hip", 2.0, seed);
+    const TemporarySequence sequence("hand_on_hip", 2.0, seed);
+    const fs::path& seq = sequence.path();
     const std::string run = "seed" + std::to_string(seed);
     RunPipeline(seq, (root / "naive" / run).string(), {"mvs.enabled=false"});
     const fs::path mvs = RunPipeline(seq, (root / "mvs" / run).string());
@@ -245,7 +246,7 @@ TEST(Mvs, RestingHandIsKeptOnEverySeedBeyondChance) {
 // without them; with mvs.enabled=false there are no labels, and the option
 // changes nothing, to the byte.
 TEST(Mvs, SurfaceLabelsReachTheFitOnlyWithTheMvs) {
-  const fs::path seq = SyntheticSequence("hand_on_hip", 2.0);
+  const fs::path seq = SyntheticSequence("hand_on_hip", 3.0);
   auto joints = [&](const std::string& name, bool mvs, bool labels) {
     return ReadFile(
         RunPipeline(

@@ -277,7 +277,7 @@ std::string SummaryWithoutTimings(const fs::path& file) {
 }
 
 TEST(Pipeline, ByteIdenticalTablesForAnyThreadCountAndRun) {
-  const fs::path seq = SyntheticSequence("wave", 2.0);
+  const fs::path seq = SyntheticSequence("wave", 3.0);
   const fs::path a = RunPipeline(seq, "det_t1", {}, 1);
   const fs::path b = RunPipeline(seq, "det_t2", {}, 2);
   const fs::path c = RunPipeline(seq, "det_t2_again", {}, 2);
@@ -296,7 +296,7 @@ TEST(Pipeline, ByteIdenticalTablesForAnyThreadCountAndRun) {
 // thread (PrepareAhead) or in Finish: every frame set comes out the same,
 // whichever does them (here every other frame set ahead).
 TEST(Pipeline, PrepareAheadOrFinishGiveTheSameFrameSets) {
-  const fs::path seq = SyntheticSequence("wave", 2.0);
+  const fs::path seq = SyntheticSequence("wave", 3.0);
   const SequenceInfo info = ReadSequenceInfo(seq / "sequence.yml");
   const std::vector<KinectCalibration> cals = ReadKinectCalibrations(seq, info);
   PipelineOptions options;
@@ -394,20 +394,35 @@ namespace {
 // one made by this version is reused. (Its own name: no other test uses it.)
 TEST(TestSequences, CacheMadeByAnotherGeneratorIsMadeAgain) {
   namespace fs = std::filesystem;
-  const fs::path dir = SyntheticSequence("tpose", 1.01);
+  const fs::path dir = SyntheticSequence("tpose", 0.34);
   const fs::path stamp = dir.parent_path() / (dir.filename().string() + ".generator");
   ASSERT_TRUE(fs::exists(stamp));
   const std::string fingerprint = ReadFile(stamp);
   // Reused while the fingerprint matches: a file planted in it stays.
   std::ofstream(dir / "planted") << "x";
-  EXPECT_EQ(SyntheticSequence("tpose", 1.01), dir);
+  EXPECT_EQ(SyntheticSequence("tpose", 0.34), dir);
   EXPECT_TRUE(fs::exists(dir / "planted"));
   // Another generator's stamp: made again from scratch.
   std::ofstream(stamp, std::ios::trunc) << "another generator";
-  EXPECT_EQ(SyntheticSequence("tpose", 1.01), dir);
+  EXPECT_EQ(SyntheticSequence("tpose", 0.34), dir);
   EXPECT_FALSE(fs::exists(dir / "planted"));
   EXPECT_TRUE(fs::exists(dir / "sequence.yml"));
   EXPECT_EQ(ReadFile(stamp), fingerprint);
+}
+
+// A one-off sequence is a whole, readable sequence while in scope, outside the
+// cache, and gone from the disk once out of scope.
+TEST(TestSequences, TemporarySequenceIsRemovedOutOfScope) {
+  namespace fs = std::filesystem;
+  fs::path dir;
+  {
+    const TemporarySequence sequence("tpose", 0.2, 3);
+    dir = sequence.path();
+    EXPECT_EQ(ReadSequenceInfo(dir / "sequence.yml").kinects, 4);
+    EXPECT_NE(dir.parent_path().parent_path(),
+              fs::path(MKPOSE_TEST_DATA_DIR) / "sequences");
+  }
+  EXPECT_FALSE(fs::exists(dir));
 }
 
 }  // namespace

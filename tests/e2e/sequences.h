@@ -17,6 +17,22 @@ namespace mkpose::testing {
 std::filesystem::path SyntheticSequence(const std::string& scenario, double seconds,
                                         int seed = 1, bool foreground_only = false);
 
+// A sequence that only one test reads, once: generated into a folder of the
+// running test's own and removed when this goes out of scope. (The cache above
+// keeps each of its sequences, 140-430 MB apiece; one-off sequences kept there
+// would fill the disk of a CI machine.)
+class TemporarySequence {
+ public:
+  TemporarySequence(const std::string& scenario, double seconds, int seed = 1);
+  ~TemporarySequence();
+  TemporarySequence(const TemporarySequence&) = delete;
+  TemporarySequence& operator=(const TemporarySequence&) = delete;
+  const std::filesystem::path& path() const { return dir_; }
+
+ private:
+  std::filesystem::path dir_;
+};
+
 // Runs the pipeline in-process into a fresh results folder `name`, under a
 // folder of the running test's own (so that tests run at once never share
 // one), with the options `sets` ("key=value") and returns the folder.

@@ -97,6 +97,27 @@ std::string RunningTestFolder() {
 }
 }  // namespace
 
+TemporarySequence::TemporarySequence(const std::string& scenario, double seconds,
+                                     int seed) {
+  char name[256];
+  std::snprintf(name, sizeof(name), "%s-%.2fs-seed%d", scenario.c_str(), seconds, seed);
+  dir_ =
+      fs::path(MKPOSE_TEST_DATA_DIR) / "temporary_sequences" / RunningTestFolder() / name;
+  fs::remove_all(dir_);
+  fs::create_directories(dir_.parent_path());
+  SetQuiet(true);
+  SynthOptions o;
+  o.scenario = scenario;
+  o.seconds = seconds;
+  o.seed = seed;
+  WriteSequence(o, dir_);
+}
+
+TemporarySequence::~TemporarySequence() {
+  std::error_code ec;
+  fs::remove_all(dir_, ec);
+}
+
 fs::path RunPipeline(const fs::path& sequence, const std::string& name,
                      const std::vector<std::string>& sets, int threads) {
   const fs::path out = fs::path(MKPOSE_TEST_DATA_DIR) / "runs" / RunningTestFolder() / name;
