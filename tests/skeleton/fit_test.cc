@@ -454,9 +454,10 @@ TEST(Fit, SurfaceAndLossTermsHaveExactDerivatives) {
   o.surface_weight = 3;
   o.landmark_loss_m = 0.05;
   o.wrist_straight_weight = 0.5;
-  for (const char* rule : {"axis", "surface"}) {
+  for (const char* rule : {"axis", "surface", "surface flat"}) {
     SCOPED_TRACE(rule);
-    o.surface_rule = rule;
+    o.surface_rule = std::string(rule).substr(0, 7) == "surface" ? "surface" : "axis";
+    o.trunk_half_flat_m = std::string(rule) == "surface flat" ? 0.07 : 0;
     const internal::PostureCost cost(d, {}, t, o, q, &blob);
     ASSERT_EQ(static_cast<int>(cost.surface.size()), o.surface_samples);
     const std::vector<double> r = FitResiduals(d, {}, t, o, q, q, &blob);
@@ -502,6 +503,7 @@ TEST(Fit, EnvelopeSurfaceDerivativesMatchTheFullJets) {
     o.surface_weight = 2;
     o.surface_rule = trial % 2 ? "surface" : "axis";
     o.surface_labels = trial % 3 == 0;
+    o.trunk_half_flat_m = trial % 4 < 2 ? 0.07 : 0;
     const internal::PostureCost envelope(d, {}, t, o, q, &blob, &labels);
     const int n = envelope.num_residuals();
     const AgainstReference e = EvaluateAgainstReference(
@@ -716,6 +718,59 @@ TEST(Fit, TrunkTemporalPullHoldsTheTrunkAgainstAnElbowRingOff) {
   ASSERT_NE(q_on[kDofRootRx + 2], truth[kDofRootRx + 2]);  // else it says nothing
 }
 
+// A chest wider than deep (elliptic, not the fitter's rectangle: 0.17 m by
+// 0.10 m semi-axes; only its part more than 10 cm below the neck, which no
+// arm's capsule reaches), the spine turned 0.4 rad about the vertical at the
+// start, and no landmark that sees the turn (the head, neck, knees and feet
+// only). A capsule torso is round about its axis and stays turned;
+// FitOptions::trunk_half_flat_m's flat torso, its radius measured as the
+// T-pose measures it, turns back within 0.1 rad.
+TEST(Fit, FlatTrunkSeesItsTurnACapsuleDoesNot) {
+  BodyDimensions d = Dims();
+  const PostureParams truth = RestPosture({0.3, -0.2, 0.98}, 0.8);
+  const ModelPose want = ForwardKinematics(d, truth);
+  std::vector<Eigen::Vector3f> blob;
+  const Capsule& torso = want.capsules[kTorso - 1];
+  const Eigen::Vector3d up = (torso.b - torso.a).normalized();
+  const Eigen::Vector3d side = FlatTrunkLateral(want, 0), fwd = up.cross(side);
+  for (double at = 0; at <= (torso.b - torso.a).norm() - 0.1; at += 0.02)
+    for (int k = 0; k < 24; ++k) {
+      const double a = k * M_PI / 12;
+      blob.push_back(
+          (torso.a + up * at + side * (0.17 * std::cos(a)) + fwd * (0.10 * std::sin(a)))
+              .cast<float>());
+    }
+  const double half_width = 0.07;
+  d.flat_radius = MeasureFlatTrunkRadii(d, want, half_width, blob);
+  // The rectangle's 0.07 m plus the radius make about the chest's half-width.
+  EXPECT_NEAR(d.flat_radius[0], 0.10, 0.02);
+  EXPECT_EQ(d.flat_radius[1], BodyDimensions().flat_radius[1]);  // no pelvis points
+  LandmarkTargets t = ExactTargets(d, truth);
+  for (int l = 0; l < kNumModelLandmarks; ++l)
+    t.valid[l] = l == kLmHead || l == kLmLFoot || l == kLmRFoot ||
+                 l == kNumPrimary + kLmNeck || l == kNumPrimary + kLmLKnee ||
+                 l == kNumPrimary + kLmRKnee;
+  PostureParams start = truth;
+  start[kDofSpine + 2] += 0.4;
+  auto torso_turn = [&](const PostureParams& q) {
+    const Eigen::Vector3d a = FlatTrunkLateral(ForwardKinematics(d, q), 0);
+    return std::acos(std::clamp(a.dot(side), -1.0, 1.0));
+  };
+  ASSERT_GT(torso_turn(start), 0.39);
+  const auto pairs = IntersectionPairs(d, RestPosture({0, 0, 1}, 0));
+  FitOptions o = LandmarkFitOptions();
+  o.surface_weight = 2;
+  o.surface_samples = static_cast<int>(blob.size());
+  PostureParams q = start;
+  FitPosture(d, pairs, t, o, &q, nullptr, &blob);
+  EXPECT_GT(torso_turn(q), 0.3) << "a capsule torso should not see its turn";
+  o.trunk_half_flat_m = half_width;
+  q = start;
+  const FitSummary s = FitPosture(d, pairs, t, o, &q, nullptr, &blob);
+  EXPECT_TRUE(s.usable()) << s.BriefReport();
+  EXPECT_LT(torso_turn(q), 0.1) << s.BriefReport();
+}
+
 TEST(Fit, SummaryStartsPessimisticAndBadOptionsThrow) {
   FitSummary s;
   EXPECT_FALSE(s.usable());
@@ -734,6 +789,8 @@ TEST(Fit, SummaryStartsPessimisticAndBadOptionsThrow) {
       {"surface_rule", [](FitOptions* o) { o->surface_rule = "nearest"; }},
       {"wrist_straight_weight", [](FitOptions* o) { o->wrist_straight_weight = -1; }},
       {"trunk_temporal_weight", [](FitOptions* o) { o->trunk_temporal_weight = -1; }},
+      {"trunk_half_flat_m", [](FitOptions* o) { o->trunk_half_flat_m = -0.01; }},
+      {"trunk_half_flat_m", [](FitOptions* o) { o->trunk_half_flat_m = 0.3; }},
       {"landmark_loss_m", [](FitOptions* o) { o->landmark_loss_m = -0.1; }},
       {"landmark_loss_m", [](FitOptions* o) { o->landmark_loss_m = std::nan(""); }},
   };

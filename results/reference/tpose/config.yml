@@ -102,6 +102,7 @@ options:
   posture.fit.temporal_weight: 0.02
   posture.fit.spine_straight_weight: 0.1
   posture.fit.trunk_temporal_weight: 0
+  posture.fit.trunk_half_flat_m: 0
   posture.fit.wrist_straight_weight: 0.5
   posture.fit.wrist_straight_without_ring_only: false
   posture.fit.surface_weight: 2

@@ -38,6 +38,8 @@ bool FitOptions::Check(std::string* why) const {
   MKPOSE_CHECK_OPTION_GE(surface_samples, 1);
   MKPOSE_CHECK_OPTION(surface_rule == "axis" || surface_rule == "surface", surface_rule,
                       "axis or surface");
+  MKPOSE_CHECK_OPTION(trunk_half_flat_m >= 0 && trunk_half_flat_m <= 0.2,
+                      trunk_half_flat_m, "in [0, 0.2] m");
   MKPOSE_CHECK_OPTION_GE(landmark_loss_m, 0.0);
   MKPOSE_CHECK_OPTION_GE(length_prior_weight, 0.0);
   MKPOSE_CHECK_OPTION_GT(min_length_scale, 0.0);
@@ -65,6 +67,9 @@ void FitOptions::Register(OptionRegistry* r, const std::string& p) {
   r->Add(p + "trunk_temporal_weight", &trunk_temporal_weight,
          "beyond eq. (1): further pull of the root rotation and the spine to the "
          "start posture (0 = off)");
+  r->Add(p + "trunk_half_flat_m", &trunk_half_flat_m,
+         "beyond eq. (1): half-width of the surface term's flat torso and pelvis, m "
+         "(0 = capsules)");
   r->Add(p + "wrist_straight_weight", &wrist_straight_weight,
          "beyond eq. (1): pull of each wrist toward straight (0 = paper)");
   r->Add(p + "wrist_straight_without_ring_only", &wrist_straight_without_ring_only,

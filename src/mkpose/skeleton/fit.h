@@ -115,6 +115,18 @@ struct FitOptions {
   // hand_on_hip (seeds 1-24) 58 -> 55 mm, but the resting arm's elbow p90 66 ->
   // 103 mm.
   std::string surface_rule = "surface";
+  // Beyond eq. (1) and the paper's capsules: the surface term's torso and
+  // pelvis are flat, each the set of points within
+  // BodyDimensions::flat_radius of a rectangle of this half-width (m) spanned
+  // by the capsule's axis and the line of its shoulders (hips), so that the
+  // blob's chest and back observe the trunk's turn, which a capsule round
+  // about its axis does not. The landmarks, the intersection term and the
+  // MVS's labels keep the capsules. The tracker measures flat_radius at the
+  // T-pose (MeasureFlatTrunkRadii). Measured at 0.08 (README, "Fitting the
+  // blob's surface"): the p90s and the trunk better on the contact scenarios,
+  // the extremities within a few tenths of a millimetre, the edges the same.
+  // 0 = the capsules.
+  double trunk_half_flat_m = 0.0;
   // Beyond eq. (1) and sec. 2.1 (whose labels trim the graph only): with the
   // surface term on and the MVS running, a sample the MVS labelled with one of
   // the blob's own segments pulls that segment's capsule onto it unless it lies

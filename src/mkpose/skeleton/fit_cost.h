@@ -169,30 +169,70 @@ struct PostureCost {
         a0[c] = ScalarPart(pose.a[c]);
         b0[c] = ScalarPart(pose.b[c]);
       }
+      // FitOptions::trunk_half_flat_m: the torso's (capsule 1) and the
+      // pelvis's (capsule 2) rectangles, spanned by the axis and the unit
+      // lateral l (the shoulders' or the hips' line, made normal to the axis).
+      const double hw = options.trunk_half_flat_m;
+      std::array<V3<T>, 2> lat;
+      std::array<Eigen::Vector3d, 2> lat0;
+      if (hw > 0)
+        for (int f = 0; f < 2; ++f) {
+          using std::sqrt;
+          const V3<T> v = f == 0
+                              ? V3<T>(pose.joints[kJLShoulder] - pose.joints[kJRShoulder])
+                              : V3<T>(pose.joints[kJLHip] - pose.joints[kJRHip]);
+          const V3<T> ax = pose.b[f + 1] - pose.a[f + 1];
+          const V3<T> n = v - ax * (v.dot(ax) / (ax.squaredNorm() + T(1e-12)));
+          lat[f] = n / sqrt(n.squaredNorm() + T(1e-12));
+          lat0[f] = ScalarPart(lat[f]);
+        }
+      auto flat = [&](int c) { return hw > 0 && (c == 1 || c == 2); };
+      auto radius = [&](int c) {
+        return flat(c) ? dims.flat_radius[c - 1] : dims.radius[c + 1];
+      };
+      // The distance to capsule c's axis (its rectangle when flat), with the
+      // nearest point's place along the axis (*t) and across it (*s).
+      auto axis_distance = [&](const Eigen::Vector3d& p, int c, double* t, double* s) {
+        *s = 0;
+        if (!flat(c)) return PointSegmentDistance(p, a0[c], b0[c], t);
+        const Eigen::Vector3d& l = lat0[c - 1];
+        *s = std::clamp((p - a0[c]).dot(l), -hw, hw);
+        return PointSegmentDistance(p, a0[c] + *s * l, b0[c] + *s * l, t);
+      };
       const double w =
           options.surface_weight / std::sqrt(static_cast<double>(surface.size()));
       for (size_t si = 0; si < surface.size(); ++si) {
         const Eigen::Vector3d& p = surface[si];
         // The capsule the sample pulls, and whether it costs nothing.
-        // t: where on the pulled capsule's axis the nearest point is.
+        // t, s: where on the pulled capsule's axis (rectangle) the nearest
+        // point is.
         int pulled = surface_capsule[si];
         bool inside = false;
-        double t = 0;
+        double t = 0, s = 0;
         if (pulled >= 0) {
           // FitOptions::surface_labels: its label's capsule, unless inside
           // that one, whatever other capsule contains it.
-          inside = PointSegmentDistance(p, a0[pulled], b0[pulled], &t) <=
-                   dims.radius[pulled + 1];
+          inside = axis_distance(p, pulled, &t, &s) <= radius(pulled);
         } else {
           pulled = 0;
           double nearest_key = std::numeric_limits<double>::infinity();
           for (int c = 0; c < kNumSegments; ++c) {
-            double tc = 0;
-            const double axis = PointSegmentDistance(p, a0[c], b0[c], &tc);
-            inside |= axis <= dims.radius[c + 1];
-            const double key = by_surface ? axis - dims.radius[c + 1] : axis;
-            if (key < nearest_key) nearest_key = key, pulled = c, t = tc;
+            double tc = 0, sc = 0;
+            const double axis = axis_distance(p, c, &tc, &sc);
+            inside |= axis <= radius(c);
+            const double key = by_surface ? axis - radius(c) : axis;
+            if (key < nearest_key) nearest_key = key, pulled = c, t = tc, s = sc;
           }
+        }
+        // The pulled axis, shifted across to the nearest point when flat.
+        V3<T> pa = pose.a[pulled], pb = pose.b[pulled];
+        Eigen::Vector3d pa0 = a0[pulled], pb0 = b0[pulled];
+        if (flat(pulled)) {
+          const V3<T> shift = lat[pulled - 1] * T(s);
+          pa += shift;
+          pb += shift;
+          pa0 += s * lat0[pulled - 1];
+          pb0 += s * lat0[pulled - 1];
         }
         if (inside) {
           residual[k++] = T(0);
@@ -204,22 +244,29 @@ struct PostureCost {
           // value and derivatives as PointSegmentDistanceT's Jets (which
           // carry t's derivatives only to multiply them by ~0), at 6 N flops
           // instead of ~40 Jet operations
-          // (Fit.EnvelopeSurfaceDerivativesMatchTheFullJets).
-          const Eigen::Vector3d diff = p - (a0[pulled] + (b0[pulled] - a0[pulled]) * t);
+          // (Fit.EnvelopeSurfaceDerivativesMatchTheFullJets). A flat segment's
+          // a and b are shifted by s l, s held for the same reason.
+          const Eigen::Vector3d diff = p - (pa0 + (pb0 - pa0) * t);
           const double d = std::sqrt(diff.squaredNorm() + 1e-12);
           const Eigen::Vector3d u = diff / d;
-          T r = T(w * (d - dims.radius[pulled + 1]));
+          T r = T(w * (d - radius(pulled)));
           if constexpr (kIsJet<T>)
-            r.v =
-                -w * ((1 - t) * (u[0] * pose.a[pulled][0].v + u[1] * pose.a[pulled][1].v +
-                                 u[2] * pose.a[pulled][2].v) +
-                      t * (u[0] * pose.b[pulled][0].v + u[1] * pose.b[pulled][1].v +
-                           u[2] * pose.b[pulled][2].v));
+            r.v = -w * ((1 - t) * (u[0] * pa[0].v + u[1] * pa[1].v + u[2] * pa[2].v) +
+                        t * (u[0] * pb[0].v + u[1] * pb[1].v + u[2] * pb[2].v));
           residual[k++] = r;
         } else {
-          residual[k++] = T(w) * (PointSegmentDistanceT(V3<T>(p.cast<T>()),
-                                                        pose.a[pulled], pose.b[pulled]) -
-                                  T(dims.radius[pulled + 1]));
+          V3<T> fa = pose.a[pulled], fb = pose.b[pulled];
+          if (flat(pulled)) {
+            // s in full Jets too (the reference).
+            const V3<T>& l = lat[pulled - 1];
+            T sj = (V3<T>(p.cast<T>()) - fa).dot(l);
+            if (sj < T(-hw)) sj = T(-hw);
+            if (sj > T(hw)) sj = T(hw);
+            fa += l * sj;
+            fb += l * sj;
+          }
+          residual[k++] = T(w) * (PointSegmentDistanceT(V3<T>(p.cast<T>()), fa, fb) -
+                                  T(radius(pulled)));
         }
       }
     }

@@ -1,5 +1,8 @@
 #include "mkpose/skeleton/model.h"
 
+#include <algorithm>
+#include <limits>
+
 #include "mkpose/skeleton/kinematics_impl.h"
 #include "mkpose/util/check.h"
 #include "mkpose/util/options.h"
@@ -157,6 +160,48 @@ std::array<Capsule, kNumSegments> CapsulesFromJoints(
   Limb(kJLHip, kJLKnee, kJLAnkle, kJLFoot, kLThigh, 1.5);
   Limb(kJRHip, kJRKnee, kJRAnkle, kJRFoot, kRThigh, 1.5);
   return c;
+}
+
+Eigen::Vector3d FlatTrunkLateral(const ModelPose& pose, int f) {
+  const Capsule& c = pose.capsules[f + 1];
+  const Eigen::Vector3d l = f == 0 ? pose.joints[kJLShoulder] - pose.joints[kJRShoulder]
+                                   : pose.joints[kJLHip] - pose.joints[kJRHip];
+  const Eigen::Vector3d ax = (c.b - c.a).normalized();
+  return (l - ax * l.dot(ax)).normalized();
+}
+
+double FlatTrunkDistance(const ModelPose& pose, int f, double half_width,
+                         const Eigen::Vector3d& p) {
+  const Capsule& c = pose.capsules[f + 1];
+  const Eigen::Vector3d l = FlatTrunkLateral(pose, f);
+  const double s = std::clamp((p - c.a).dot(l), -half_width, half_width);
+  return PointSegmentDistance(p, c.a + s * l, c.b + s * l);
+}
+
+std::array<double, 2> MeasureFlatTrunkRadii(const BodyDimensions& dims,
+                                            const ModelPose& pose, double half_width,
+                                            const std::vector<Eigen::Vector3f>& points) {
+  std::array<std::vector<double>, 2> d;
+  for (const auto& pf : points) {
+    const Eigen::Vector3d p = pf.cast<double>();
+    int best = 0;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (int s = 0; s < kNumSegments; ++s) {
+      const double e = PointSegmentDistance(p, pose.capsules[s].a, pose.capsules[s].b);
+      if (e < best_d) best_d = e, best = s;
+    }
+    if (best == 1 || best == 2)
+      d[best - 1].push_back(FlatTrunkDistance(pose, best - 1, half_width, p));
+  }
+  std::array<double, 2> r = dims.flat_radius;
+  for (int f = 0; f < 2; ++f) {
+    if (d[f].size() < 3) continue;
+    auto mid = d[f].begin() + d[f].size() / 2;
+    std::nth_element(d[f].begin(), mid, d[f].end());
+    const double capsule = dims.radius[f + 2];
+    r[f] = std::clamp(*mid, capsule / 3, capsule);
+  }
+  return r;
 }
 
 PostureParams RestPosture(const Eigen::Vector3d& pelvis, double yaw_rad) {

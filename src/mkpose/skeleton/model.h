@@ -85,6 +85,9 @@ struct BodyDimensions {
   std::array<double, kNumSegments + 1> radius{0,     0.095, 0.16,  0.13,  0.05, 0.04,
                                               0.035, 0.05,  0.04,  0.035, 0.07, 0.052,
                                               0.045, 0.07,  0.052, 0.045};
+  // FitOptions::trunk_half_flat_m's surface radii of the flat torso and pelvis
+  // (m), measured at the T-pose for the fit's half-width.
+  std::array<double, 2> flat_radius{0.10, 0.09};
 };
 
 // Typical proportions of the body height H (Drillis and Contini 1966, as in
@@ -146,6 +149,23 @@ ModelPose ForwardKinematics(const BodyDimensions& dims, const PostureParams& q);
 std::array<Capsule, kNumSegments> CapsulesFromJoints(
     const std::array<Eigen::Vector3d, kNumJoints>& joints,
     const std::array<double, kNumSegments + 1>& radius);
+
+// The lateral unit of the flat torso (f = 0: the shoulders' line) or pelvis
+// (f = 1: the hips' line), made normal to the segment's axis; the flat
+// segment is the set of points within BodyDimensions::flat_radius[f] of the
+// rectangle axis +- half_width * lateral (FitOptions::trunk_half_flat_m).
+Eigen::Vector3d FlatTrunkLateral(const ModelPose& pose, int f);
+// The distance of p to that rectangle.
+double FlatTrunkDistance(const ModelPose& pose, int f, double half_width,
+                         const Eigen::Vector3d& p);
+// The T-pose's measure of flat_radius: per flat segment, the median distance
+// to its rectangle of the points whose nearest capsule axis is the segment's
+// (as the capsule radii are measured), kept between a third of the capsule's
+// radius and all of it; a segment with fewer than 3 such points keeps
+// `dims`'s value.
+std::array<double, 2> MeasureFlatTrunkRadii(const BodyDimensions& dims,
+                                            const ModelPose& pose, double half_width,
+                                            const std::vector<Eigen::Vector3f>& points);
 
 // The rest posture at a world position (Pelvis joint) facing `yaw_rad` about z.
 PostureParams RestPosture(const Eigen::Vector3d& pelvis, double yaw_rad);

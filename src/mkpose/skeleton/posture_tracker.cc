@@ -281,6 +281,9 @@ bool PostureTracker::Initialise(const std::vector<Eigen::Vector3f>& points,
       const double r0 = base.radius[s + 1];
       dims_.radius[s + 1] = std::clamp(*mid, lo * r0, hi * r0);
     }
+    if (fit_options.trunk_half_flat_m > 0)
+      dims_.flat_radius =
+          MeasureFlatTrunkRadii(dims_, pose, fit_options.trunk_half_flat_m, points);
     // Left and right alike: the mean of both sides.
     for (int s : {kLUpperArm, kLForearm, kLHand, kLThigh, kLShank, kLFoot}) {
       const int rs = s + (s < kLThigh ? 3 : 3);
