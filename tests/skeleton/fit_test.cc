@@ -266,6 +266,16 @@ TEST(Fit, AutomaticDerivativesMatchNumericOnes) {
       internal::PostureCost(d, IntersectionPairs(d, RestPosture({0, 0, 1}, 0)), t,
                             LandmarkFitOptions(), start),
       SomePosture());
+  // The elbow rings on their arms (FitOptions::elbow_ring_along_share), off
+  // the targets so that the nearest points are inside the axes.
+  LandmarkTargets off = t;
+  off.position[kNumPrimary + kLmLElbow] += Eigen::Vector3d(0.03, -0.02, 0.04);
+  off.position[kNumPrimary + kLmRElbow] += Eigen::Vector3d(-0.02, 0.03, 0.05);
+  for (double share : {0.0, 0.4}) {
+    FitOptions o = LandmarkFitOptions();
+    o.elbow_ring_along_share = share;
+    ExpectJacobiansMatch(internal::PostureCost(d, {}, off, o, start), SomePosture());
+  }
 }
 
 
@@ -771,6 +781,59 @@ TEST(Fit, FlatTrunkSeesItsTurnACapsuleDoesNot) {
   EXPECT_LT(torso_turn(q), 0.1) << s.BriefReport();
 }
 
+// A bent left elbow (SomePosture's, 0.9 rad) whose ring lies 5 cm up the
+// upper arm from the joint, on its axis, as the geodesic puts a bent elbow's
+// ring: pulled onto the joint (the paper, share 1) it drags the elbow up the
+// arm, and the shoulder and the trunk with it; on the arm (share 0) it costs
+// nothing where it is, and the elbow and the shoulder stay within 1 cm. And
+// the ring on the arm still turns the arm: with the left shoulder's first
+// angle 0.6 rad off at the start (the elbow over 10 cm off) and the ring at
+// its true place, share 0 brings the elbow and the hand back within 2 cm.
+TEST(Fit, ElbowRingOnTheArmNeitherDragsTheElbowNorLosesItsSwing) {
+  const BodyDimensions d = Dims();
+  const PostureParams truth = SomePosture();
+  const ModelPose want = ForwardKinematics(d, truth);
+  ASSERT_LT(truth[kDofLElbow], -0.5);  // bent
+  const auto pairs = IntersectionPairs(d, RestPosture({0, 0, 1}, 0));
+  LandmarkTargets t = ExactTargets(d, truth);
+  Eigen::Vector3d& ring = t.position[kNumPrimary + kLmLElbow];
+  ring += 0.05 * (want.joints[kJLShoulder] - want.joints[kJLElbow]).normalized();
+  auto moved = [&](const PostureParams& q, int joint) {
+    return (ForwardKinematics(d, q).joints[joint] - want.joints[joint]).norm();
+  };
+  FitOptions o = LandmarkFitOptions();
+  PostureParams q = truth;
+  FitPosture(d, pairs, t, o, &q);
+  EXPECT_GT(moved(q, kJLElbow), 0.02) << "the paper's pull should drag the elbow";
+  o.elbow_ring_along_share = 0;
+  q = truth;
+  FitSummary s = FitPosture(d, pairs, t, o, &q);
+  EXPECT_TRUE(s.usable()) << s.BriefReport();
+  EXPECT_LT(moved(q, kJLElbow), 0.01);
+  EXPECT_LT(moved(q, kJLShoulder), 0.01);
+  const LandmarkTargets exact = ExactTargets(d, truth);
+  PostureParams start = truth;
+  start[kDofLShoulder + 0] += 0.6;
+  const double elbow_off = moved(start, kJLElbow);
+  ASSERT_GT(elbow_off, 0.1);
+  q = start;
+  s = FitPosture(d, pairs, exact, o, &q);
+  EXPECT_TRUE(s.usable()) << s.BriefReport();
+  EXPECT_LT(moved(q, kJLElbow), 0.02) << "from " << elbow_off;
+  EXPECT_LT(moved(q, kJLHand), 0.02);
+  // FitOptions::elbow_ring_min_bend_rad: an elbow bent less than it in the
+  // start posture keeps the paper's pull (the residuals are the landmark
+  // fit's), one bent more does not.
+  o.elbow_ring_min_bend_rad = 0.5;
+  PostureParams straighter = truth;
+  straighter[kDofLElbow] = -0.3;
+  const FitOptions paper = LandmarkFitOptions();
+  EXPECT_EQ(FitResiduals(d, pairs, t, o, straighter, truth),
+            FitResiduals(d, pairs, t, paper, straighter, truth));
+  EXPECT_NE(FitResiduals(d, pairs, t, o, truth, truth),
+            FitResiduals(d, pairs, t, paper, truth, truth));
+}
+
 TEST(Fit, SummaryStartsPessimisticAndBadOptionsThrow) {
   FitSummary s;
   EXPECT_FALSE(s.usable());
@@ -790,6 +853,8 @@ TEST(Fit, SummaryStartsPessimisticAndBadOptionsThrow) {
       {"wrist_straight_weight", [](FitOptions* o) { o->wrist_straight_weight = -1; }},
       {"trunk_temporal_weight", [](FitOptions* o) { o->trunk_temporal_weight = -1; }},
       {"trunk_half_flat_m", [](FitOptions* o) { o->trunk_half_flat_m = -0.01; }},
+      {"elbow_ring_along_share", [](FitOptions* o) { o->elbow_ring_along_share = 1.5; }},
+      {"elbow_ring_min_bend_rad", [](FitOptions* o) { o->elbow_ring_min_bend_rad = -1; }},
       {"trunk_half_flat_m", [](FitOptions* o) { o->trunk_half_flat_m = 0.3; }},
       {"landmark_loss_m", [](FitOptions* o) { o->landmark_loss_m = -0.1; }},
       {"landmark_loss_m", [](FitOptions* o) { o->landmark_loss_m = std::nan(""); }},

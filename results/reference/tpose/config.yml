@@ -103,6 +103,8 @@ options:
   posture.fit.spine_straight_weight: 0.1
   posture.fit.trunk_temporal_weight: 0
   posture.fit.trunk_half_flat_m: 0
+  posture.fit.elbow_ring_along_share: 1
+  posture.fit.elbow_ring_min_bend_rad: 0.5
   posture.fit.wrist_straight_weight: 0.5
   posture.fit.wrist_straight_without_ring_only: false
   posture.fit.surface_weight: 2

@@ -33,6 +33,10 @@ bool FitOptions::Check(std::string* why) const {
   MKPOSE_CHECK_OPTION_GE(temporal_weight, 0.0);
   MKPOSE_CHECK_OPTION_GE(spine_straight_weight, 0.0);
   MKPOSE_CHECK_OPTION_GE(trunk_temporal_weight, 0.0);
+  MKPOSE_CHECK_OPTION(elbow_ring_along_share >= 0 && elbow_ring_along_share <= 1,
+                      elbow_ring_along_share, "in [0, 1]");
+  MKPOSE_CHECK_OPTION(elbow_ring_min_bend_rad >= 0 && elbow_ring_min_bend_rad < M_PI,
+                      elbow_ring_min_bend_rad, "in [0, pi) rad");
   MKPOSE_CHECK_OPTION_GE(wrist_straight_weight, 0.0);
   MKPOSE_CHECK_OPTION_GE(surface_weight, 0.0);
   MKPOSE_CHECK_OPTION_GE(surface_samples, 1);
@@ -70,6 +74,12 @@ void FitOptions::Register(OptionRegistry* r, const std::string& p) {
   r->Add(p + "trunk_half_flat_m", &trunk_half_flat_m,
          "beyond eq. (1): half-width of the surface term's flat torso and pelvis, m "
          "(0 = capsules)");
+  r->Add(p + "elbow_ring_along_share", &elbow_ring_along_share,
+         "beyond eq. (1): share of an elbow ring's pull along its arm kept, 0 = the "
+         "nearest point of the arm only (1 = paper)");
+  r->Add(p + "elbow_ring_min_bend_rad", &elbow_ring_min_bend_rad,
+         "beyond eq. (1): elbow_ring_along_share only for elbows bent more than this in "
+         "the start posture, rad");
   r->Add(p + "wrist_straight_weight", &wrist_straight_weight,
          "beyond eq. (1): pull of each wrist toward straight (0 = paper)");
   r->Add(p + "wrist_straight_without_ring_only", &wrist_straight_without_ring_only,

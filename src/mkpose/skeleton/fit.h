@@ -50,6 +50,24 @@ struct FitOptions {
   // are within chance (the table: README, "Fitting the blob's surface"). Off
   // by default: the hand in contact is what the MVS is for. 0 = off.
   double trunk_temporal_weight = 0.0;
+  // Beyond eq. (1): how much of a bent elbow's ring pull along its arm is
+  // kept. The elbow ring's residual is (n - ring) + share * (elbow - n), n
+  // the nearest point of its arm's axes (upper arm or forearm): 1 pulls the
+  // elbow joint onto the ring (the paper), 0 only the arm. At a bent elbow
+  // the geodesic cuts the inside of the bend and the ring lands a few
+  // centimetres up the upper arm (docs/EXPERIMENTS.md, "The trunk under
+  // hand_on_hip's resting hand"); pulling the elbow onto it turns the trunk.
+  // On the arm, the ring still tells which way the elbow points; where along
+  // the arm it is, the hand's landmark and the lengths decide. The T-pose
+  // initialisation uses 1 (its rings split the arms' lengths). Measured at 0
+  // (README, "Fitting the blob's surface"): the trunk and the all-joint
+  // error better on nearly every seed, but the resting hand of hand_on_hip
+  // no better, so not the default.
+  double elbow_ring_along_share = 1.0;
+  // ... only for the elbows bent more than this (rad) in the start posture:
+  // a straight arm's ring is where its elbow is (with 0, tpose's hands are
+  // 1 mm worse; with 0.5, its tables are the same to the byte).
+  double elbow_ring_min_bend_rad = 0.5;
   // The defaults of the wrist pull and of the surface term (surface_weight,
   // surface_rule, surface_labels), with mvs.refine.contact_fraction 0.08, are
   // the fit that brings issue 6's figure under 20% on the synthetic

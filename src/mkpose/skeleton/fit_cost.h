@@ -101,8 +101,38 @@ struct PostureCost {
       const double w = l < 5 ? options.primary_weight : options.secondary_weight;
       T* r = residual + k;
       k += 3;
-      for (int c = 0; c < 3; ++c)
-        r[c] = T(w) * (pose.landmarks[l][c] - T(targets.position[l][c]));
+      const bool on_arm =
+          options.elbow_ring_along_share < 1 &&
+          ((l == kNumPrimary + kLmLElbow &&
+            std::abs(start[kDofLElbow]) > options.elbow_ring_min_bend_rad) ||
+           (l == kNumPrimary + kLmRElbow &&
+            std::abs(start[kDofRElbow]) > options.elbow_ring_min_bend_rad));
+      if (on_arm) {
+        // FitOptions::elbow_ring_along_share: from the nearest point of the
+        // upper arm's or the forearm's axis (the nearer decided on scalar
+        // parts), that share of the way to the elbow joint.
+        const bool left = l == kNumPrimary + kLmLElbow;
+        const Eigen::Vector3d& p = targets.position[l];
+        V3<T> best;
+        double best_d = std::numeric_limits<double>::infinity();
+        for (int seg : {left ? kLUpperArm : kRUpperArm, left ? kLForearm : kRForearm}) {
+          const V3<T>& a = pose.a[seg - 1];
+          const V3<T>& b = pose.b[seg - 1];
+          const V3<T> ab = b - a;
+          T t = (V3<T>(p.cast<T>()) - a).dot(ab) / (ab.squaredNorm() + T(1e-12));
+          if (t < T(0)) t = T(0);
+          if (t > T(1)) t = T(1);
+          const V3<T> c = a + ab * t;
+          const double d = (ScalarPart(c) - p).norm();
+          if (d < best_d) best_d = d, best = c;
+        }
+        const T share = T(options.elbow_ring_along_share);
+        for (int c = 0; c < 3; ++c)
+          r[c] = T(w) * (best[c] + share * (pose.landmarks[l][c] - best[c]) - T(p[c]));
+      } else {
+        for (int c = 0; c < 3; ++c)
+          r[c] = T(w) * (pose.landmarks[l][c] - T(targets.position[l][c]));
+      }
       if (options.landmark_loss_m > 0 && w > 0) {  // w = 0: the residual is 0 anyway
         // Cauchy: |r'|^2 = c^2 log(1 + |r|^2 / c^2), r' along r (c in the
         // weighted units of r). log1p keeps f exact for small residuals (1 at

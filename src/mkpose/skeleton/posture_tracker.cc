@@ -251,7 +251,11 @@ bool PostureTracker::Initialise(const std::vector<Eigen::Vector3f>& points,
   // The temporal term pulls toward the rest posture here: a T-pose is one, and
   // it keeps the trunk upright where no landmark holds it (sec. 2 gives the
   // trunk none between neck and knees).
-  const FitOptions& fit_options = options_.fit;
+  // The elbow rings pull the elbow joints here whatever
+  // FitOptions::elbow_ring_along_share says: a straight arm's ring is where
+  // its elbow is, and it is what splits the arm's length.
+  FitOptions fit_options = options_.fit;
+  fit_options.elbow_ring_along_share = 1;
   // Lengths measured at the T-pose (sec. 2): the scales of legs, trunk and
   // arms fitted with the posture. Small length errors matter: a vertical chain
   // 1 cm too long folds straight legs and shifts the pelvis by ~8 cm.
