@@ -13,7 +13,7 @@ cd "$root"
 jobs=${MKPOSE_JOBS:-$(nproc)}
 
 # The three builds, the tests' cached sequences and runs take about 4 GB at
-# their peak (a fresh clone measured 3.7-3.8 GiB): say so before a full disk
+# their peak (fresh clones measured 3.7-3.9 GiB): say so before a full disk
 # fails a link or a sequence half-way.
 free_kb=$(df -Pk "$root" | awk 'NR == 2 { print $4 }')
 if [ "${free_kb:-0}" -lt $((5 * 1024 * 1024)) ]; then
