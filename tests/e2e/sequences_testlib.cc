@@ -57,20 +57,18 @@ std::string GeneratorFingerprint() {
 }
 }  // namespace
 
-fs::path SyntheticSequence(const std::string& scenario, double seconds, int seed,
-                           bool foreground_only) {
-  const fs::path root = fs::path(MKPOSE_TEST_DATA_DIR) / "sequences";
-  fs::create_directories(root);
+namespace {
+// "<scenario>-<seconds>s-seed<seed>[-fg]".
+std::string SequenceName(const std::string& scenario, double seconds, int seed,
+                         bool foreground_only) {
   char name[256];
   std::snprintf(name, sizeof(name), "%s-%.2fs-seed%d%s", scenario.c_str(), seconds, seed,
                 foreground_only ? "-fg" : "");
-  const fs::path dir = root / name;
-  FileLock lock(root / (std::string(name) + ".lock"));
-  const fs::path stamp = root / (std::string(name) + ".generator");
-  const std::string fingerprint = GeneratorFingerprint();
-  if (fs::exists(dir / "sequence.yml") && ReadFile(stamp) == fingerprint) return dir;
-  fs::remove_all(dir);
-  fs::remove(stamp);
+  return name;
+}
+
+void Generate(const std::string& scenario, double seconds, int seed, bool foreground_only,
+              const fs::path& dir) {
   SetQuiet(true);
   SynthOptions o;
   o.scenario = scenario;
@@ -78,6 +76,22 @@ fs::path SyntheticSequence(const std::string& scenario, double seconds, int seed
   o.seed = seed;
   o.foreground_only = foreground_only;
   WriteSequence(o, dir);
+}
+}  // namespace
+
+fs::path SyntheticSequence(const std::string& scenario, double seconds, int seed,
+                           bool foreground_only) {
+  const fs::path root = fs::path(MKPOSE_TEST_DATA_DIR) / "sequences";
+  fs::create_directories(root);
+  const std::string name = SequenceName(scenario, seconds, seed, foreground_only);
+  const fs::path dir = root / name;
+  FileLock lock(root / (name + ".lock"));
+  const fs::path stamp = root / (name + ".generator");
+  const std::string fingerprint = GeneratorFingerprint();
+  if (fs::exists(dir / "sequence.yml") && ReadFile(stamp) == fingerprint) return dir;
+  fs::remove_all(dir);
+  fs::remove(stamp);
+  Generate(scenario, seconds, seed, foreground_only, dir);
   std::ofstream(stamp, std::ios::binary) << fingerprint;
   return dir;
 }
@@ -99,18 +113,11 @@ std::string RunningTestFolder() {
 
 TemporarySequence::TemporarySequence(const std::string& scenario, double seconds,
                                      int seed) {
-  char name[256];
-  std::snprintf(name, sizeof(name), "%s-%.2fs-seed%d", scenario.c_str(), seconds, seed);
-  dir_ =
-      fs::path(MKPOSE_TEST_DATA_DIR) / "temporary_sequences" / RunningTestFolder() / name;
+  dir_ = fs::path(MKPOSE_TEST_DATA_DIR) / "temporary_sequences" / RunningTestFolder() /
+         SequenceName(scenario, seconds, seed, false);
   fs::remove_all(dir_);
   fs::create_directories(dir_.parent_path());
-  SetQuiet(true);
-  SynthOptions o;
-  o.scenario = scenario;
-  o.seconds = seconds;
-  o.seed = seed;
-  WriteSequence(o, dir_);
+  Generate(scenario, seconds, seed, false, dir_);
 }
 
 TemporarySequence::~TemporarySequence() {

@@ -464,10 +464,12 @@ TEST(Fit, SurfaceAndLossTermsHaveExactDerivatives) {
   o.surface_weight = 3;
   o.landmark_loss_m = 0.05;
   o.wrist_straight_weight = 0.5;
-  for (const char* rule : {"axis", "surface", "surface flat"}) {
-    SCOPED_TRACE(rule);
-    o.surface_rule = std::string(rule).substr(0, 7) == "surface" ? "surface" : "axis";
-    o.trunk_half_flat_m = std::string(rule) == "surface flat" ? 0.07 : 0;
+  // (rule, FitOptions::trunk_half_flat_m)
+  for (const auto& [rule, half_flat] : std::vector<std::pair<std::string, double>>{
+           {"axis", 0}, {"surface", 0}, {"surface", 0.07}}) {
+    SCOPED_TRACE(rule + " " + std::to_string(half_flat));
+    o.surface_rule = rule;
+    o.trunk_half_flat_m = half_flat;
     const internal::PostureCost cost(d, {}, t, o, q, &blob);
     ASSERT_EQ(static_cast<int>(cost.surface.size()), o.surface_samples);
     const std::vector<double> r = FitResiduals(d, {}, t, o, q, q, &blob);

@@ -56,6 +56,12 @@ struct PostureCost {
       : dims(dims), pairs(pairs), targets(targets), options(options), start(start) {
     for (int l = 0; l < kNumModelLandmarks; ++l)
       if (targets.valid[l]) active.push_back(l);
+    // FitOptions::elbow_ring_along_share, for the elbows bent enough at the
+    // start.
+    for (int arm = 0; arm < 2; ++arm)
+      elbow_on_arm[arm] = options.elbow_ring_along_share < 1 &&
+                          std::abs(start[arm == 0 ? kDofLElbow : kDofRElbow]) >
+                              options.elbow_ring_min_bend_rad;
     if (options.surface_weight > 0 && blob != nullptr && !blob->empty()) {
       const size_t n = blob->size();
       const size_t m = std::min<size_t>(n, static_cast<size_t>(options.surface_samples));
@@ -101,28 +107,20 @@ struct PostureCost {
       const double w = l < 5 ? options.primary_weight : options.secondary_weight;
       T* r = residual + k;
       k += 3;
-      const bool on_arm =
-          options.elbow_ring_along_share < 1 &&
-          ((l == kNumPrimary + kLmLElbow &&
-            std::abs(start[kDofLElbow]) > options.elbow_ring_min_bend_rad) ||
-           (l == kNumPrimary + kLmRElbow &&
-            std::abs(start[kDofRElbow]) > options.elbow_ring_min_bend_rad));
-      if (on_arm) {
+      const int arm = l == kNumPrimary + kLmLElbow   ? 0
+                      : l == kNumPrimary + kLmRElbow ? 1
+                                                     : -1;
+      if (arm >= 0 && elbow_on_arm[arm]) {
         // FitOptions::elbow_ring_along_share: from the nearest point of the
         // upper arm's or the forearm's axis (the nearer decided on scalar
         // parts), that share of the way to the elbow joint.
-        const bool left = l == kNumPrimary + kLmLElbow;
         const Eigen::Vector3d& p = targets.position[l];
+        const V3<T> pt = p.cast<T>();
         V3<T> best;
         double best_d = std::numeric_limits<double>::infinity();
-        for (int seg : {left ? kLUpperArm : kRUpperArm, left ? kLForearm : kRForearm}) {
-          const V3<T>& a = pose.a[seg - 1];
-          const V3<T>& b = pose.b[seg - 1];
-          const V3<T> ab = b - a;
-          T t = (V3<T>(p.cast<T>()) - a).dot(ab) / (ab.squaredNorm() + T(1e-12));
-          if (t < T(0)) t = T(0);
-          if (t > T(1)) t = T(1);
-          const V3<T> c = a + ab * t;
+        for (int seg :
+             {arm == 0 ? kLUpperArm : kRUpperArm, arm == 0 ? kLForearm : kRForearm}) {
+          const V3<T> c = NearestOnSegmentT(pt, pose.a[seg - 1], pose.b[seg - 1]);
           const double d = (ScalarPart(c) - p).norm();
           if (d < best_d) best_d = d, best = c;
         }
@@ -207,13 +205,10 @@ struct PostureCost {
       std::array<Eigen::Vector3d, 2> lat0;
       if (hw > 0)
         for (int f = 0; f < 2; ++f) {
-          using std::sqrt;
-          const V3<T> v = f == 0
-                              ? V3<T>(pose.joints[kJLShoulder] - pose.joints[kJRShoulder])
-                              : V3<T>(pose.joints[kJLHip] - pose.joints[kJRHip]);
-          const V3<T> ax = pose.b[f + 1] - pose.a[f + 1];
-          const V3<T> n = v - ax * (v.dot(ax) / (ax.squaredNorm() + T(1e-12)));
-          lat[f] = n / sqrt(n.squaredNorm() + T(1e-12));
+          const V3<T> across =
+              f == 0 ? V3<T>(pose.joints[kJLShoulder] - pose.joints[kJRShoulder])
+                     : V3<T>(pose.joints[kJLHip] - pose.joints[kJRHip]);
+          lat[f] = FlatLateralT(across, pose.a[f + 1], pose.b[f + 1]);
           lat0[f] = ScalarPart(lat[f]);
         }
       auto flat = [&](int c) { return hw > 0 && (c == 1 || c == 2); };
@@ -225,9 +220,7 @@ struct PostureCost {
       auto axis_distance = [&](const Eigen::Vector3d& p, int c, double* t, double* s) {
         *s = 0;
         if (!flat(c)) return PointSegmentDistance(p, a0[c], b0[c], t);
-        const Eigen::Vector3d& l = lat0[c - 1];
-        *s = std::clamp((p - a0[c]).dot(l), -hw, hw);
-        return PointSegmentDistance(p, a0[c] + *s * l, b0[c] + *s * l, t);
+        return FlatSegmentDistance(p, a0[c], b0[c], lat0[c - 1], hw, t, s);
       };
       const double w =
           options.surface_weight / std::sqrt(static_cast<double>(surface.size()));
@@ -309,6 +302,7 @@ struct PostureCost {
   FitOptions options;
   PostureParams start;
   std::vector<int> active;
+  std::array<bool, 2> elbow_on_arm{};    // left, right: the ring pulls the arm
   std::vector<Eigen::Vector3d> surface;  // the surface term's blob samples
   std::vector<int> surface_capsule;      // per sample: its label's capsule, or -1
   // Off: every pair's distance in Jets (the reference the tests compare with).

@@ -127,17 +127,34 @@ void ForwardKinematicsT(const BodyDimensions& d, const T* q, PoseT<T>* out,
   }
 }
 
-// Distance from p to the segment [a, b], as geometry/distance.cc, for any
-// scalar; the epsilon keeps the derivative finite on the axis.
+// The point of the segment [a, b] nearest p, for any scalar.
 template <typename T>
-T PointSegmentDistanceT(const V3<T>& p, const V3<T>& a, const V3<T>& b) {
-  using std::sqrt;
+V3<T> NearestOnSegmentT(const V3<T>& p, const V3<T>& a, const V3<T>& b) {
   const V3<T> ab = b - a;
   const T len2 = ab.squaredNorm();
   T t = len2 > T(1e-24) ? (p - a).dot(ab) / len2 : T(0);
   if (t < T(0)) t = T(0);
   if (t > T(1)) t = T(1);
-  return sqrt((p - (a + ab * t)).squaredNorm() + T(1e-12));
+  return a + ab * t;
+}
+
+// Distance from p to the segment [a, b], as geometry/distance.cc, for any
+// scalar; the epsilon keeps the derivative finite on the axis.
+template <typename T>
+T PointSegmentDistanceT(const V3<T>& p, const V3<T>& a, const V3<T>& b) {
+  using std::sqrt;
+  return sqrt((p - NearestOnSegmentT(p, a, b)).squaredNorm() + T(1e-12));
+}
+
+// The unit lateral of a flat segment [a, b] (FitOptions::trunk_half_flat_m):
+// `across` (the shoulders' or the hips' line) made normal to the axis, for
+// any scalar.
+template <typename T>
+V3<T> FlatLateralT(const V3<T>& across, const V3<T>& a, const V3<T>& b) {
+  using std::sqrt;
+  const V3<T> ax = b - a;
+  const V3<T> n = across - ax * (across.dot(ax) / (ax.squaredNorm() + T(1e-12)));
+  return n / sqrt(n.squaredNorm() + T(1e-12));
 }
 
 // Distance between the segments [p0, p1] and [q0, q1] (Ericson, Real-Time

@@ -162,36 +162,48 @@ std::array<Capsule, kNumSegments> CapsulesFromJoints(
   return c;
 }
 
-Eigen::Vector3d FlatTrunkLateral(const ModelPose& pose, int f) {
-  const Capsule& c = pose.capsules[f + 1];
-  const Eigen::Vector3d l = f == 0 ? pose.joints[kJLShoulder] - pose.joints[kJRShoulder]
-                                   : pose.joints[kJLHip] - pose.joints[kJRHip];
-  const Eigen::Vector3d ax = (c.b - c.a).normalized();
-  return (l - ax * l.dot(ax)).normalized();
+int NearestCapsuleAxis(const ModelPose& pose, const Eigen::Vector3d& p,
+                       double* distance) {
+  int best = 0;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (int s = 0; s < kNumSegments; ++s) {
+    const double d = PointSegmentDistance(p, pose.capsules[s].a, pose.capsules[s].b);
+    if (d < best_d) best_d = d, best = s;
+  }
+  *distance = best_d;
+  return best;
 }
 
-double FlatTrunkDistance(const ModelPose& pose, int f, double half_width,
-                         const Eigen::Vector3d& p) {
+double FlatSegmentDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                           const Eigen::Vector3d& b, const Eigen::Vector3d& lateral,
+                           double half_width, double* t, double* s) {
+  const double across = std::clamp((p - a).dot(lateral), -half_width, half_width);
+  if (s != nullptr) *s = across;
+  return PointSegmentDistance(p, a + across * lateral, b + across * lateral, t);
+}
+
+Eigen::Vector3d FlatTrunkLateral(const ModelPose& pose, int f) {
   const Capsule& c = pose.capsules[f + 1];
-  const Eigen::Vector3d l = FlatTrunkLateral(pose, f);
-  const double s = std::clamp((p - c.a).dot(l), -half_width, half_width);
-  return PointSegmentDistance(p, c.a + s * l, c.b + s * l);
+  const Eigen::Vector3d across = f == 0
+                                     ? pose.joints[kJLShoulder] - pose.joints[kJRShoulder]
+                                     : pose.joints[kJLHip] - pose.joints[kJRHip];
+  return internal::FlatLateralT<double>(across, c.a, c.b);
 }
 
 std::array<double, 2> MeasureFlatTrunkRadii(const BodyDimensions& dims,
                                             const ModelPose& pose, double half_width,
                                             const std::vector<Eigen::Vector3f>& points) {
+  const std::array<Eigen::Vector3d, 2> lateral{FlatTrunkLateral(pose, 0),
+                                               FlatTrunkLateral(pose, 1)};
   std::array<std::vector<double>, 2> d;
   for (const auto& pf : points) {
     const Eigen::Vector3d p = pf.cast<double>();
-    int best = 0;
-    double best_d = std::numeric_limits<double>::infinity();
-    for (int s = 0; s < kNumSegments; ++s) {
-      const double e = PointSegmentDistance(p, pose.capsules[s].a, pose.capsules[s].b);
-      if (e < best_d) best_d = e, best = s;
-    }
-    if (best == 1 || best == 2)
-      d[best - 1].push_back(FlatTrunkDistance(pose, best - 1, half_width, p));
+    double axis = 0;
+    const int best = NearestCapsuleAxis(pose, p, &axis);
+    if (best != 1 && best != 2) continue;
+    const Capsule& c = pose.capsules[best];
+    d[best - 1].push_back(
+        FlatSegmentDistance(p, c.a, c.b, lateral[best - 1], half_width));
   }
   std::array<double, 2> r = dims.flat_radius;
   for (int f = 0; f < 2; ++f) {

@@ -150,14 +150,21 @@ std::array<Capsule, kNumSegments> CapsulesFromJoints(
     const std::array<Eigen::Vector3d, kNumJoints>& joints,
     const std::array<double, kNumSegments + 1>& radius);
 
+// The capsule (index = segment - 1) whose axis is nearest p, and that
+// distance.
+int NearestCapsuleAxis(const ModelPose& pose, const Eigen::Vector3d& p, double* distance);
+// The distance of p to the flat segment [a, b] (FitOptions::trunk_half_flat_m):
+// to the rectangle axis +- half_width * lateral, `lateral` a unit normal to
+// the axis; *t and *s (optional): the nearest point's place along the axis
+// (0..1) and across it (m).
+double FlatSegmentDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                           const Eigen::Vector3d& b, const Eigen::Vector3d& lateral,
+                           double half_width, double* t = nullptr, double* s = nullptr);
 // The lateral unit of the flat torso (f = 0: the shoulders' line) or pelvis
 // (f = 1: the hips' line), made normal to the segment's axis; the flat
-// segment is the set of points within BodyDimensions::flat_radius[f] of the
-// rectangle axis +- half_width * lateral (FitOptions::trunk_half_flat_m).
+// segment is the set of points within BodyDimensions::flat_radius[f] of its
+// rectangle.
 Eigen::Vector3d FlatTrunkLateral(const ModelPose& pose, int f);
-// The distance of p to that rectangle.
-double FlatTrunkDistance(const ModelPose& pose, int f, double half_width,
-                         const Eigen::Vector3d& p);
 // The T-pose's measure of flat_radius: per flat segment, the median distance
 // to its rectangle of the points whose nearest capsule axis is the segment's
 // (as the capsule radii are measured), kept between a third of the capsule's

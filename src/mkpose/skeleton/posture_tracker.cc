@@ -268,14 +268,9 @@ bool PostureTracker::Initialise(const std::vector<Eigen::Vector3f>& points,
     const ModelPose pose = ForwardKinematics(dims_, q);
     std::array<std::vector<double>, kNumSegments> dist;
     for (const auto& p : points) {
-      const Eigen::Vector3d pd = p.cast<double>();
-      int best = 0;
-      double best_d = 1e30;
-      for (int s = 0; s < kNumSegments; ++s) {
-        const double d = PointSegmentDistance(pd, pose.capsules[s].a, pose.capsules[s].b);
-        if (d < best_d) best_d = d, best = s;
-      }
-      dist[best].push_back(best_d);
+      double d = 0;
+      const int best = NearestCapsuleAxis(pose, p.cast<double>(), &d);
+      dist[best].push_back(d);
     }
     const BodyDimensions base = DimensionsFromHeight(tpose.height_m, prop);
     for (int s = 0; s < kNumSegments; ++s) {
