@@ -141,9 +141,8 @@ struct FitOptions {
   // about its axis does not. The landmarks, the intersection term and the
   // MVS's labels keep the capsules. The tracker measures flat_radius at the
   // T-pose (MeasureFlatTrunkRadii). Measured at 0.08 (README, "Fitting the
-  // blob's surface"): the p90s and the trunk better on the contact scenarios,
-  // the extremities within a few tenths of a millimetre, the edges the same.
-  // 0 = the capsules.
+  // blob's surface"): hand_on_hip's shoulders a few millimetres better, the
+  // rest within chance. 0 = the capsules.
   double trunk_half_flat_m = 0.0;
   // Beyond eq. (1) and sec. 2.1 (whose labels trim the graph only): with the
   // surface term on and the MVS running, a sample the MVS labelled with one of
