@@ -708,17 +708,26 @@ TEST(Mvs, TruthSkeletonEndingEarlyIsAnOptionError) {
 // the other hand's tip where they cross and both are lost for the hold (truth
 // p90 0.47 m each); with the veto the labels on the tips decide and both are
 // kept (0.11 / 0.03 m). Over seeds 1-24 the veto kept both hands on all 9 seeds
-// where nearness lost them and was nowhere worse by more than 1 cm.
+// where nearness lost them and was nowhere worse by more than 1 cm. Both with
+// posture.hand_tip_min_fraction=0, as measured: with that rule on (the
+// default), nearness keeps both hands on this seed too, each hand's extremum
+// short of its tip (the fingers on the other arm) pulling its axis instead of
+// dragging it back to the crossing.
 TEST(Mvs, LabelVetoKeepsCrossingHandsGivenRightLabels) {
   const fs::path sequence = SyntheticSequence("arms_cross", 3.0, 6);
-  const fs::path nearest = RunPipeline(sequence, "arms_cross_seed6_truth",
-                                       {"mvs.label.previous_source=truth"});
+  const fs::path nearest =
+      RunPipeline(sequence, "arms_cross_seed6_truth_tip",
+                  {"mvs.label.previous_source=truth", "posture.hand_tip_min_fraction=0"});
   const fs::path veto =
-      RunPipeline(sequence, "arms_cross_seed6_truth_veto",
-                  {"mvs.label.previous_source=truth", "posture.extremum_labels=veto"});
+      RunPipeline(sequence, "arms_cross_seed6_truth_tip_veto",
+                  {"mvs.label.previous_source=truth", "posture.hand_tip_min_fraction=0",
+                   "posture.extremum_labels=veto"});
+  const fs::path axis = RunPipeline(sequence, "arms_cross_seed6_truth",
+                                    {"mvs.label.previous_source=truth"});
   for (const char* hand : {"LHand", "RHand"}) {
     EXPECT_GT(TruthP90(nearest, hand), 0.3) << hand << ": the control should lose it";
     EXPECT_LT(TruthP90(veto, hand), 0.15) << hand;
+    EXPECT_LT(TruthP90(axis, hand), 0.15) << hand << ": hand_tip_min_fraction";
   }
 }
 

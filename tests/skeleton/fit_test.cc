@@ -276,6 +276,17 @@ TEST(Fit, AutomaticDerivativesMatchNumericOnes) {
     o.elbow_ring_along_share = share;
     ExpectJacobiansMatch(internal::PostureCost(d, {}, off, o, start), SomePosture());
   }
+  // Both hands' targets on their axes (LandmarkTargets::hand_on_axis), off
+  // the axes and inside the segments.
+  LandmarkTargets on_axis = t;
+  for (int side = 0; side < 2; ++side) {
+    const Eigen::Vector3d w = t.position[kNumPrimary + (side ? kLmRWrist : kLmLWrist)];
+    on_axis.position[kLmLHand + side] =
+        w + 0.4 * (t.position[kLmLHand + side] - w) + Eigen::Vector3d(0.01, -0.02, 0.015);
+    on_axis.hand_on_axis[side] = true;
+  }
+  ExpectJacobiansMatch(internal::PostureCost(d, {}, on_axis, LandmarkFitOptions(), start),
+                       SomePosture());
 }
 
 
@@ -834,6 +845,41 @@ TEST(Fit, ElbowRingOnTheArmNeitherDragsTheElbowNorLosesItsSwing) {
             FitResiduals(d, pairs, t, paper, straighter, truth));
   EXPECT_NE(FitResiduals(d, pairs, t, o, truth, truth),
             FitResiduals(d, pairs, t, paper, truth, truth));
+}
+
+// LandmarkTargets::hand_on_axis: a hand's extremum 0.4 of the way from the
+// wrist (the fingers joined to a part they rest on), its arm's rings gated.
+// Pulled onto the tip it drags the hand back; pulled onto the hand's axis the
+// arm stays where it is.
+TEST(Fit, AHandTargetOnTheAxisDoesNotDragTheTipOntoIt) {
+  const BodyDimensions d = Dims();
+  const PostureParams truth = SomePosture();
+  const ModelPose want = ForwardKinematics(d, truth);
+  const auto pairs = IntersectionPairs(d, RestPosture({0, 0, 1}, 0));
+  LandmarkTargets t = ExactTargets(d, truth);
+  t.valid[kNumPrimary + kLmLWrist] = t.valid[kNumPrimary + kLmLElbow] = false;
+  const Eigen::Vector3d w = want.joints[kJLWrist], tip = want.landmarks[kLmLHand];
+  ASSERT_GT((tip - w).norm(), 0.15);
+  t.position[kLmLHand] = w + 0.4 * (tip - w);
+  auto moved = [&](const PostureParams& q, int joint) {
+    return (ForwardKinematics(d, q).joints[joint] - want.joints[joint]).norm();
+  };
+  const FitOptions o = LandmarkFitOptions();
+  PostureParams q = truth;
+  ASSERT_TRUE(FitPosture(d, pairs, t, o, &q).usable());
+  EXPECT_GT(moved(q, kJLHand), 0.05) << "the tip pulled onto the point drags the hand";
+  t.hand_on_axis[0] = true;
+  q = truth;
+  const FitSummary s = FitPosture(d, pairs, t, o, &q);
+  EXPECT_TRUE(s.usable()) << s.BriefReport();
+  for (int j : {kJLHand, kJLWrist, kJLShoulder})
+    EXPECT_LT(moved(q, j), 0.01) << JointName(j);
+  EXPECT_LT(moved(q, kJLElbow), 0.02) << "no ring holds the elbow's swing";
+  // At the tip the two residuals are the same.
+  LandmarkTargets exact = ExactTargets(d, truth), exact_on_axis = exact;
+  exact_on_axis.hand_on_axis = {true, true};
+  EXPECT_EQ(FitResiduals(d, pairs, exact, o, truth, truth),
+            FitResiduals(d, pairs, exact_on_axis, o, truth, truth));
 }
 
 TEST(Fit, SummaryStartsPessimisticAndBadOptionsThrow) {

@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "../geodesic/test_body.h"
+#include "mkpose/geometry/distance.h"
 #include "mkpose/util/error.h"
 #include "mkpose/util/options.h"
 
@@ -391,6 +392,61 @@ TEST(PostureTracker, DeterministicAndResettable) {
             PostureStatus::kNotInitialised);
 }
 
+// PostureTrackerOptions::hand_tip_min_fraction. The wave's left hand with
+// its distal 55% missing (fingers hidden, or joined to a part they rest on):
+// its extremum is a point of the hand 0.45 of the way from the wrist. With
+// the arm rings gated (as at a crossing), the paper's tip pulled onto that
+// point drags the arm back about a hand's half-length; pulled onto the hand's
+// axis, the hand stays.
+TEST(PostureTracker, AHandExtremumShortOfTheTipPullsTheHandsAxis) {
+  double worst_on = 0, best_off = 1e9;
+  for (double fraction : {0.0, 0.5}) {
+    PostureTrackerOptions o;
+    o.hand_tip_min_fraction = fraction;
+    o.max_arm_secondary_jump_m = 1e-6;  // every arm ring gated
+    PostureTracker t(o);
+    ASSERT_EQ(UpdateWith(&t, MakeTestBody(test::TPose(1.75, 1.9))).status,
+              PostureStatus::kInitialised);
+    for (int k = 1; k <= 6; ++k) {
+      BodyCloud b = MakeTestBody(test::Wave(k / 12.0, 1.75, 1.9));
+      std::vector<Eigen::Vector3f> kept;
+      for (const auto& p : b.points) {
+        const Eigen::Vector3d q = p.cast<double>();
+        if (HandFraction(b.joints[kJLWrist], b.l_hand_tip, q) > 0.45 &&
+            PointSegmentDistance(q, b.joints[kJLWrist], b.l_hand_tip) < 0.06)
+          continue;
+        kept.push_back(p);
+      }
+      b.points = kept;
+      const PostureEstimate e = UpdateWith(&t, b);
+      ASSERT_EQ(e.status, PostureStatus::kTracked) << k << Describe(e, b);
+      const int v = e.primary_vertex[kLmLHand];
+      ASSERT_GE(v, 0) << k;
+      // The extremum is where the cut hand ends, short of the true tip.
+      EXPECT_LT(
+          HandFraction(b.joints[kJLWrist], b.l_hand_tip, b.points[v].cast<double>()),
+          0.5);
+      EXPECT_EQ(e.hand_on_axis[0], fraction > 0) << k;
+      EXPECT_FALSE(e.hand_on_axis[1]) << k;
+      const double err = (e.joints[kJLHand] - b.joints[kJLHand]).norm();
+      if (fraction > 0)
+        worst_on = std::max(worst_on, err);
+      else
+        best_off = std::min(best_off, err);
+    }
+  }
+  EXPECT_LT(worst_on, 0.03);
+  EXPECT_GT(best_off, 0.07);
+}
+
+TEST(PostureTracker, HandFractionIsTheProjectionOnTheWristToTipLine) {
+  const Eigen::Vector3d wrist(1, 2, 1), tip(1.2, 2, 1);
+  EXPECT_NEAR(HandFraction(wrist, tip, {1.1, 2.05, 0.98}), 0.5, 1e-12);
+  EXPECT_NEAR(HandFraction(wrist, tip, {1.3, 2, 1}), 1.5, 1e-12);
+  EXPECT_NEAR(HandFraction(wrist, tip, {0.98, 1.9, 1}), -0.1, 1e-12);
+  EXPECT_EQ(HandFraction(wrist, wrist, {0, 0, 0}), 1.0);
+}
+
 TEST(PostureTracker, EmptyBlobAndBadOptions) {
   PostureTracker t;
   EXPECT_EQ(t.Update({}, Graph()).status, PostureStatus::kNoPoints);
@@ -421,6 +477,10 @@ TEST(PostureTracker, EmptyBlobAndBadOptions) {
                     &PostureTrackerOptions::lost_min_geodesic_ratio, -0.1},
            BadValue{"lost_min_geodesic_ratio",
                     &PostureTrackerOptions::lost_min_geodesic_ratio, 1.5},
+           BadValue{"hand_tip_min_fraction",
+                    &PostureTrackerOptions::hand_tip_min_fraction, -0.1},
+           BadValue{"hand_tip_min_fraction",
+                    &PostureTrackerOptions::hand_tip_min_fraction, std::nan("")},
        }) {
     bad = PostureTrackerOptions();
     bad.*c.field = c.value;

@@ -125,6 +125,7 @@ options:
   posture.max_arm_secondary_jump_m: 0.15
   posture.max_reach_factor: 1.1
   posture.min_hand_separation_m: 0.12
+  posture.hand_tip_min_fraction: 0.5
   posture.max_root_jump_m: 0.4
   posture.min_geodesic_ratio: 0
   posture.extremum_labels: off

@@ -186,6 +186,10 @@ FitOptions LandmarkFitOptions();
 struct LandmarkTargets {
   std::array<Eigen::Vector3d, kNumModelLandmarks> position;
   std::array<bool, kNumModelLandmarks> valid{};
+  // Per hand (0 left, 1 right): its primary target is a point of the hand,
+  // not its tip (PostureTrackerOptions::hand_tip_min_fraction), so it pulls
+  // the nearest point of the model's wrist-to-tip segment instead of the tip.
+  std::array<bool, 2> hand_on_axis{};
 };
 
 // How a fit ended (pessimistic until the solver ran, as ceres::Solver::Summary).

@@ -116,7 +116,7 @@ struct PostureCost {
         // parts), that share of the way to the elbow joint.
         const Eigen::Vector3d& p = targets.position[l];
         const V3<T> pt = p.cast<T>();
-        V3<T> best;
+        V3<T> best = pt;
         double best_d = std::numeric_limits<double>::infinity();
         for (int seg :
              {arm == 0 ? kLUpperArm : kRUpperArm, arm == 0 ? kLForearm : kRForearm}) {
@@ -127,6 +127,17 @@ struct PostureCost {
         const T share = T(options.elbow_ring_along_share);
         for (int c = 0; c < 3; ++c)
           r[c] = T(w) * (best[c] + share * (pose.landmarks[l][c] - best[c]) - T(p[c]));
+      } else if ((l == kLmLHand || l == kLmRHand) && targets.hand_on_axis[l - kLmLHand]) {
+        // LandmarkTargets::hand_on_axis: from the nearest point of the wrist
+        // (landmark 6 or 8) to tip segment. The axis, not the surface: the
+        // extremum is a surface point, so this pulls the hand up to its radius
+        // toward it; with the radius subtracted arms_cross kept more invalid
+        // edges (docs/EXPERIMENTS.md).
+        const V3<T> pt = targets.position[l].cast<T>();
+        const V3<T> c = NearestOnSegmentT(
+            pt, pose.landmarks[kNumPrimary + (l == kLmLHand ? kLmLWrist : kLmRWrist)],
+            pose.landmarks[l]);
+        for (int e = 0; e < 3; ++e) r[e] = T(w) * (c[e] - pt[e]);
       } else {
         for (int c = 0; c < 3; ++c)
           r[c] = T(w) * (pose.landmarks[l][c] - T(targets.position[l][c]));

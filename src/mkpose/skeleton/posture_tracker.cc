@@ -34,6 +34,8 @@ bool PostureTrackerOptions::Check(std::string* why) const {
   MKPOSE_CHECK_OPTION_LE(min_geodesic_ratio, 1.0);
   MKPOSE_CHECK_OPTION_GE(lost_min_geodesic_ratio, 0.0);
   MKPOSE_CHECK_OPTION_LE(lost_min_geodesic_ratio, 1.0);
+  MKPOSE_CHECK_OPTION_GE(hand_tip_min_fraction, 0.0);
+  MKPOSE_CHECK_OPTION_LE(hand_tip_min_fraction, 1.0);
   MKPOSE_CHECK_OPTION(extremum_labels == "off" || extremum_labels == "veto" ||
                           extremum_labels == "mirror",
                       extremum_labels, "off, veto or mirror");
@@ -66,6 +68,10 @@ void PostureTrackerOptions::Register(OptionRegistry* r, const std::string& p) {
   r->Add(p + "min_hand_separation_m", &min_hand_separation_m,
          "tracking: hand extrema closer than this are one hand; the one nearer its "
          "prediction is assigned, m (0 = off)");
+  r->Add(p + "hand_tip_min_fraction", &hand_tip_min_fraction,
+         "tracking: a hand extremum less than this fraction of the way from the previous "
+         "wrist to the hand tip pulls the nearest point of the hand's axis, not the tip "
+         "(0 = off, the paper)");
   r->Add(p + "max_root_jump_m", &max_root_jump_m,
          "tracking: a fit moving the pelvis farther than this is failed, m");
   r->Add(p + "min_geodesic_ratio", &min_geodesic_ratio,
@@ -80,6 +86,13 @@ void PostureTrackerOptions::Register(OptionRegistry* r, const std::string& p) {
       p + "lost_min_geodesic_ratio", &lost_min_geodesic_ratio,
       "tracking: an extremum found only by a lost label's farther search, at least "
       "this fraction of the label's T-pose geodesic distance from the centre (0: off)");
+}
+
+double HandFraction(const Eigen::Vector3d& wrist, const Eigen::Vector3d& tip,
+                    const Eigen::Vector3d& point) {
+  const Eigen::Vector3d axis = tip - wrist;
+  const double n2 = axis.squaredNorm();
+  return n2 > 0 ? (point - wrist).dot(axis) / n2 : 1.0;
 }
 
 const char* PostureStatusName(PostureStatus s) {
@@ -380,6 +393,17 @@ void PostureTracker::Track(const std::vector<Eigen::Vector3f>& points, const Gra
   }
   for (int p = 0; p < kNumPrimary; ++p)
     missing_[p] = primary[p] >= 0 ? 0 : missing_[p] + 1;
+  // A hand extremum short of the previous posture's tip: a point of the hand
+  // whose fingers lie on another part (hand_tip_min_fraction).
+  if (options_.hand_tip_min_fraction > 0)
+    for (int side = 0; side < 2; ++side) {
+      const int p = kLmLHand + side;
+      out->hand_on_axis[side] =
+          primary[p] >= 0 &&
+          HandFraction(predicted.landmarks[kNumPrimary + (side ? kLmRWrist : kLmLWrist)],
+                       predicted.landmarks[p], points[primary[p]].cast<double>()) <
+              options_.hand_tip_min_fraction;
+    }
   const int assigned = static_cast<int>(
       std::count_if(primary.begin(), primary.end(), [](int v) { return v >= 0; }));
   SecondaryLandmarks secondary;
@@ -411,8 +435,10 @@ void PostureTracker::Track(const std::vector<Eigen::Vector3f>& points, const Gra
   }
   watch.Restart();
   PostureParams q = q_;
-  out->fit = FitPosture(dims_, pairs_, Targets(points, primary, secondary), options_.fit,
-                        &q, nullptr, &points, labels);
+  LandmarkTargets targets = Targets(points, primary, secondary);
+  targets.hand_on_axis = out->hand_on_axis;
+  out->fit =
+      FitPosture(dims_, pairs_, targets, options_.fit, &q, nullptr, &points, labels);
   out->fit_ms = watch.ElapsedMs();
   const double root_jump =
       std::hypot(q[kDofRootTx] - q_[kDofRootTx], q[kDofRootTx + 1] - q_[kDofRootTx + 1],

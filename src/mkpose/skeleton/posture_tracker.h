@@ -102,12 +102,36 @@ struct PostureTrackerOptions {
   // edges kept, all-joint truth p90 194 -> 185 mm (better on 11 seeds, worse
   // on 10). Beyond the paper; 0 = off.
   double lost_min_geodesic_ratio = 0.7;
+  // Tracking, beyond the paper (sec. 2 takes a hand's extremum for its tip):
+  // where a hand rests its fingers on another part the graph joins them to
+  // that part, so they are no geodesic extremum, and the hand's extremum is a
+  // point further back on the hand; pulling the model's tip onto it drags the
+  // hand back along its axis, and the arm with it (synthetic arms_cross seed
+  // 16, frame set 54: the extremum 7 cm from the wrist, the fitted hand 11-13
+  // cm off; docs/EXPERIMENTS.md). A hand extremum whose projection on the
+  // previous posture's wrist-to-tip line lies less than this fraction of the
+  // way from the wrist (HandFraction) pulls the nearest point of the model
+  // hand's wrist-to-tip segment instead of the tip (LandmarkTargets::
+  // hand_on_axis). 0 = off, the paper's tip. Measured at 0.5 against 0 (3 s
+  // synthetic sequences, truth p90s, seeds better / worse; README, "Fitting
+  // the blob's surface"): arms_cross (seeds 1-72) the hands 173 / 73 -> 86 /
+  // 43 mm (56 / 16, 43 / 26), the all-joint 68 -> 62 mm (54 / 18), 17.3 ->
+  // 15.0% of the invalid edges kept (36 / 36, within chance); hand_on_hip
+  // (1-24) within chance (the resting hand 69 -> 71 mm, 6 / 8); tpose, wave,
+  // turn and tool byte-identical.
+  double hand_tip_min_fraction = 0.5;
   // Tracking: a fit that moves the pelvis farther than this between frame sets
   // is a failure (kFitFailed, previous posture kept); ~3 m/s at 8 Hz.
   double max_root_jump_m = 0.4;
   bool Check(std::string* why) const;
   void Register(OptionRegistry* r, const std::string& prefix);
 };
+
+// Where `point` projects on the line from `wrist` to `tip`: 0 at the wrist, 1
+// at the tip (PostureTrackerOptions::hand_tip_min_fraction). 1 when the two
+// coincide.
+double HandFraction(const Eigen::Vector3d& wrist, const Eigen::Vector3d& tip,
+                    const Eigen::Vector3d& point);
 
 enum class PostureStatus {
   kNotInitialised,  // no T-pose seen yet: no posture
@@ -136,6 +160,9 @@ struct PostureEstimate {
   // (max_secondary_jump_m, max_arm_secondary_jump_m): its secondary_vertex is
   // -1, gated_vertex (else -1) and secondary_position are the dropped ring's.
   std::array<int, kNumSecondary> gated_vertex{-1, -1, -1, -1, -1, -1, -1, -1, -1};
+  // Per hand (0 left, 1 right): its extremum was taken for a point of the hand
+  // short of its tip (PostureTrackerOptions::hand_tip_min_fraction).
+  std::array<bool, 2> hand_on_axis{};
   FitSummary fit;
   double agex_ms = 0, landmarks_ms = 0, fit_ms = 0;  // compute times
 };
