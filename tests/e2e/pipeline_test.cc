@@ -107,6 +107,19 @@ TEST(Pipeline, LandmarksAreScoredAgainstTheTruth) {
   };
   for (const char* p : primaries) check(p, true);
   for (const char* s : secondaries) check(s, false);
+  // Whether a used hand's extremum pulled its axis (posture.hand_tip_min_fraction):
+  // 0 or 1 exactly where the hand is used, empty elsewhere.
+  for (const char* hand : {"LHand", "RHand"}) {
+    SCOPED_TRACE(hand);
+    const int state = Column(rows[0], hand);
+    const int axis = Column(rows[0], std::string(hand) + "_on_axis");
+    ASSERT_GE(axis, 0);
+    for (size_t r = 1; r < rows.size(); ++r) {
+      const std::string& a = rows[r][axis];
+      EXPECT_TRUE(a.empty() || a == "0" || a == "1") << a;
+      EXPECT_EQ(!a.empty(), rows[r][state] == "used") << "row " << r;
+    }
+  }
   EXPECT_NE(ReadFile(out / "report.md").find("## Landmarks"), std::string::npos);
   // `mkpose report` reads the same block back: one row per landmark.
   const std::vector<ReportTable> tables = ReportTables(ReadResultsFolder(out));

@@ -199,7 +199,7 @@ void ResultsWriter::OpenFiles() {
     landmarks_ << ',' << SecondaryName(k) << "_truth_m";
   for (int p = 0; p < kRecordPrimaries; ++p)
     landmarks_ << ',' << PrimaryName(p) << "_on_truth";
-  landmarks_ << '\n';
+  landmarks_ << ",LHand_on_axis,RHand_on_axis\n";
   if (header_.mvs_enabled && header_.mvs_available) {
     graph_ = OpenOut(partial_ / "graph.csv");
     graph_ << "frame_set,subject,naive_edges,refined_edges,rejected_a,rejected_b,rejected_c,"
@@ -306,6 +306,7 @@ void ResultsWriter::Add(const FrameRecord& r) {
       for (double d : lm.secondary_truth_m) landmarks_ << ',' << F6(d);
       for (int8_t o : lm.primary_on_truth)
         landmarks_ << ',' << (o < 0 ? "" : o ? "1" : "0");
+      for (int8_t o : lm.hand_on_axis) landmarks_ << ',' << (o < 0 ? "" : o ? "1" : "0");
       landmarks_ << '\n';
       for (int l = 0; l < kRecordPrimaries + kRecordSecondaries; ++l) {
         const LandmarkState st = lm.state[l];

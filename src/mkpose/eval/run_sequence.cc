@@ -270,6 +270,9 @@ LandmarkRecord ScoreLandmarks(const SubjectOutput& so, const SkeletonSample* tru
                               int subject) {
   LandmarkRecord r;
   r.state = so.landmark_state;
+  for (int side = 0; side < 2; ++side)
+    if (r.state[kLmLHand + side] == LandmarkState::kUsed)
+      r.hand_on_axis[side] = so.hand_on_axis[side] ? 1 : 0;
   if (truth == nullptr || subject < 0) return r;
   for (int p = 0; p < kRecordPrimaries; ++p) {
     const int label = so.primary_truth_label[p];

@@ -649,6 +649,7 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
       if (v >= 0 && static_cast<size_t>(v) < truth.size())
         so.primary_truth_label[p] = truth[v];
     }
+    so.hand_on_axis = est.hand_on_axis;
     for (int k = 0; k < kNumSecondary; ++k) {
       so.landmark_state[kNumPrimary + k] =
           !sought                        ? LandmarkState::kNotSought

@@ -95,6 +95,9 @@ struct SubjectOutput {
   LandmarkStates landmark_state = NotSoughtLandmarks();
   std::array<Eigen::Vector3f, kRecordSecondaries> secondary_position{};
   std::array<int, kRecordPrimaries> primary_truth_label{-1, -1, -1, -1, -1};
+  // Per hand (0 left, 1 right), when its extremum is used: whether it pulled
+  // the hand's axis instead of its tip (posture.hand_tip_min_fraction).
+  std::array<bool, 2> hand_on_axis{};
   // Kept only when asked for (views/ dump): the blob, its labels and edges.
   std::vector<Eigen::Vector3f> points;
   std::vector<int> truth_labels, mvs_labels;

@@ -88,6 +88,10 @@ struct LandmarkRecord {
   // A used primary: 1 when its point's truth label is its own subject's limb
   // end (Head, LHand, ...), 0 when another part or subject, -1 not known.
   std::array<int8_t, kRecordPrimaries> primary_on_truth;
+  // A used hand (0 left, 1 right): 1 when its extremum lay short of the tip
+  // and pulled the hand's axis (posture.hand_tip_min_fraction), 0 when it
+  // pulled the tip; -1 when the hand is not used.
+  std::array<int8_t, 2> hand_on_axis{-1, -1};
   LandmarkRecord() {
     secondary_truth_m.fill(std::numeric_limits<double>::quiet_NaN());
     primary_on_truth.fill(-1);
