@@ -304,9 +304,10 @@ void ResultsWriter::Add(const FrameRecord& r) {
       landmarks_ << r.frame_set << ',' << s.subject;
       for (LandmarkState st : lm.state) landmarks_ << ',' << LandmarkStateName(st);
       for (double d : lm.secondary_truth_m) landmarks_ << ',' << F6(d);
-      for (int8_t o : lm.primary_on_truth)
-        landmarks_ << ',' << (o < 0 ? "" : o ? "1" : "0");
-      for (int8_t o : lm.hand_on_axis) landmarks_ << ',' << (o < 0 ? "" : o ? "1" : "0");
+      // 1, 0, or empty where not known.
+      auto flag = [](int8_t o) { return o < 0 ? "" : o ? "1" : "0"; };
+      for (int8_t o : lm.primary_on_truth) landmarks_ << ',' << flag(o);
+      for (int8_t o : lm.hand_on_axis) landmarks_ << ',' << flag(o);
       landmarks_ << '\n';
       for (int l = 0; l < kRecordPrimaries + kRecordSecondaries; ++l) {
         const LandmarkState st = lm.state[l];

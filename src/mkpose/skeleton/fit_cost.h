@@ -293,9 +293,7 @@ struct PostureCost {
           if (flat(pulled)) {
             // s in full Jets too (the reference).
             const V3<T>& l = lat[pulled - 1];
-            T sj = (V3<T>(p.cast<T>()) - fa).dot(l);
-            if (sj < T(-hw)) sj = T(-hw);
-            if (sj > T(hw)) sj = T(hw);
+            const T sj = FlatAcrossT(V3<T>(p.cast<T>()), fa, l, hw);
             fa += l * sj;
             fb += l * sj;
           }

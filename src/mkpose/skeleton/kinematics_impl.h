@@ -157,6 +157,17 @@ V3<T> FlatLateralT(const V3<T>& across, const V3<T>& a, const V3<T>& b) {
   return n / sqrt(n.squaredNorm() + T(1e-12));
 }
 
+// Where across a flat segment's axis the point of its rectangle nearest p
+// lies (FitOptions::trunk_half_flat_m): p's offset from a along the unit
+// `lateral`, clamped to +-half_width, for any scalar.
+template <typename T>
+T FlatAcrossT(const V3<T>& p, const V3<T>& a, const V3<T>& lateral, double half_width) {
+  T s = (p - a).dot(lateral);
+  if (s < T(-half_width)) s = T(-half_width);
+  if (s > T(half_width)) s = T(half_width);
+  return s;
+}
+
 // Distance between the segments [p0, p1] and [q0, q1] (Ericson, Real-Time
 // Collision Detection, sec. 5.1.9), as geometry/distance.cc, for any scalar.
 // A tiny epsilon under the root keeps the derivative finite at contact.

@@ -177,7 +177,7 @@ int NearestCapsuleAxis(const ModelPose& pose, const Eigen::Vector3d& p,
 double FlatSegmentDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                            const Eigen::Vector3d& b, const Eigen::Vector3d& lateral,
                            double half_width, double* t, double* s) {
-  const double across = std::clamp((p - a).dot(lateral), -half_width, half_width);
+  const double across = internal::FlatAcrossT<double>(p, a, lateral, half_width);
   if (s != nullptr) *s = across;
   return PointSegmentDistance(p, a + across * lateral, b + across * lateral, t);
 }
