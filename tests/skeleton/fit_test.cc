@@ -882,6 +882,69 @@ TEST(Fit, AHandTargetOnTheAxisDoesNotDragTheTipOntoIt) {
             FitResiduals(d, pairs, exact_on_axis, o, truth, truth));
 }
 
+// Both forearms folded across the front of the chest at shoulder height,
+// the left hand over the right forearm, `lift` rad raising the left arm.
+PostureParams CrossedArms(double lift) {
+  PostureParams q = RestPosture({0, 0, 0.98}, 0);
+  q[kDofLShoulder + 2] = -1.2;
+  q[kDofLElbow] = -2.0;
+  q[kDofRShoulder + 2] = 1.2;
+  q[kDofRElbow] = 2.0;
+  q[kDofLShoulder + 1] = -lift;
+  return q;
+}
+
+TEST(Fit, IntersectionTermLeavesOutTheArmsPairsOnly) {
+  const BodyDimensions d = Dims();
+  const auto pairs = IntersectionPairs(d, RestPosture({0, 0, 1}, 0));
+  FitOptions paper;
+  paper.intersection_between_arms = true;
+  EXPECT_EQ(IntersectionTermPairs(pairs, paper), pairs);
+  const auto kept = IntersectionTermPairs(pairs, FitOptions());
+  auto arm = [](int s) { return s >= kLUpperArm && s <= kRHand; };
+  int arms = 0;
+  for (const auto& [i, j] : pairs) arms += arm(i) && arm(j);
+  ASSERT_GT(arms, 0) << "the rest pose must have arm pairs";
+  EXPECT_EQ(kept.size() + arms, pairs.size());
+  for (const auto& [i, j] : kept) EXPECT_FALSE(arm(i) && arm(j)) << i << " " << j;
+  // An arm against the trunk stays in the term.
+  EXPECT_NE(std::find(kept.begin(), kept.end(), std::pair<int, int>(kTorso, kLForearm)),
+            kept.end());
+  // So does the landmark fit's eq. (1).
+  EXPECT_EQ(IntersectionTermPairs(pairs, LandmarkFitOptions()), pairs);
+}
+
+TEST(Fit, CrossedArmsRestingOnEachOtherKeepTheirLandmarks) {
+  const BodyDimensions d = Dims();
+  const PostureParams truth = CrossedArms(0.0);
+  // The capsules of arms resting on each other intersect.
+  ASSERT_LT(Gap(d, truth, kLHand, kRForearm), -0.05);
+  const ModelPose want = ForwardKinematics(d, truth);
+  const auto pairs = IntersectionPairs(d, RestPosture({0, 0, 1}, 0));
+  auto off = [&](const PostureParams& q, int joint) {
+    return (ForwardKinematics(d, q).joints[joint] - want.joints[joint]).norm();
+  };
+  // Eq. (1) with every pair pushes them apart, off their exact landmarks.
+  FitOptions paper;
+  paper.intersection_between_arms = true;
+  PostureParams q = truth;
+  FitPosture(d, pairs, ExactTargets(d, truth), paper, &q);
+  EXPECT_GT(std::max(off(q, kJLHand), off(q, kJRHand)), 0.015);
+  // Without the arms' pairs they stay on their landmarks, with the left arm
+  // at the crossing's height, above it and below it.
+  for (double lift : {0.0, 0.15, -0.15}) {
+    const PostureParams at = CrossedArms(lift);
+    const ModelPose w = ForwardKinematics(d, at);
+    q = at;
+    const FitSummary s = FitPosture(d, pairs, ExactTargets(d, at), FitOptions(), &q);
+    EXPECT_TRUE(s.usable()) << s.BriefReport();
+    const ModelPose got = ForwardKinematics(d, q);
+    for (int j : {kJLHand, kJRHand, kJLWrist, kJRWrist, kJLElbow, kJRElbow})
+      EXPECT_LT((got.joints[j] - w.joints[j]).norm(), 0.002)
+          << JointName(j) << " " << lift;
+  }
+}
+
 TEST(Fit, SummaryStartsPessimisticAndBadOptionsThrow) {
   FitSummary s;
   EXPECT_FALSE(s.usable());

@@ -99,6 +99,7 @@ options:
   posture.fit.primary_weight: 1
   posture.fit.secondary_weight: 1
   posture.fit.intersection_weight: 1
+  posture.fit.intersection_between_arms: false
   posture.fit.temporal_weight: 0.02
   posture.fit.spine_straight_weight: 0.1
   posture.fit.trunk_temporal_weight: 0

@@ -15,11 +15,22 @@ namespace mkpose {
 
 FitOptions LandmarkFitOptions() {
   FitOptions o;
+  o.intersection_between_arms = true;
   o.wrist_straight_weight = 0;
   o.surface_weight = 0;
   o.surface_rule = "axis";
   o.surface_labels = false;
   return o;
+}
+
+std::vector<std::pair<int, int>> IntersectionTermPairs(
+    const std::vector<std::pair<int, int>>& pairs, const FitOptions& options) {
+  if (options.intersection_between_arms) return pairs;
+  auto arm = [](int s) { return s >= kLUpperArm && s <= kRHand; };
+  std::vector<std::pair<int, int>> out;
+  for (const auto& pair : pairs)
+    if (!(arm(pair.first) && arm(pair.second))) out.push_back(pair);
+  return out;
 }
 
 bool FitOptions::Check(std::string* why) const {
@@ -64,6 +75,8 @@ void FitOptions::Register(OptionRegistry* r, const std::string& p) {
          "eq. (1): weight of secondary landmarks");
   r->Add(p + "intersection_weight", &intersection_weight,
          "eq. (1): weight of the capsule intersection term");
+  r->Add(p + "intersection_between_arms", &intersection_between_arms,
+         "eq. (1): the intersection term between two arm segments (true = paper)");
   r->Add(p + "temporal_weight", &temporal_weight,
          "beyond eq. (1): pull of joint angles to the start posture (0 = paper)");
   r->Add(p + "spine_straight_weight", &spine_straight_weight,
@@ -154,7 +167,7 @@ FitSummary FitPosture(const BodyDimensions& dims,
   auto* functor = new internal::PostureCost(dims, pairs, targets, options, *q, surface,
                                             surface_labels);
   out.num_landmarks = static_cast<int>(functor->active.size());
-  out.num_pairs = static_cast<int>(pairs.size());
+  out.num_pairs = static_cast<int>(functor->pairs.size());
   const int num_residuals = functor->num_residuals();
   ceres::Problem problem;
   if (scales == nullptr) {
@@ -234,7 +247,7 @@ FitSummary FitPosture(const BodyDimensions& dims,
   }
   const ModelPose pose =
       ForwardKinematics(scales ? ApplyLengthScales(dims, *scales) : dims, *q);
-  for (const auto& [i, j] : pairs) {
+  for (const auto& [i, j] : IntersectionTermPairs(pairs, options)) {
     const Capsule& a = pose.capsules[i - 1];
     const Capsule& b = pose.capsules[j - 1];
     // A micrometre of slack: the solver stops with touching capsules at c ~ 0.

@@ -1,7 +1,9 @@
 // Levenberg-Marquardt posture fit (sec. 2, eq. (1), Ceres [15]):
 //   e(q) = sum_l |p_l - f_l(q)|^2 + sum_{i != j} c_ij(q)^2,
 //   c_ij = r_i + r_j - d_ij(q) when capsules i and j intersect, else 0,
-// with d_ij the distance between the capsule axes; automatic derivatives.
+// with d_ij the distance between the capsule axes; automatic derivatives. The
+// pairs of two arm segments are left out by default
+// (FitOptions::intersection_between_arms).
 #pragma once
 
 #include <Eigen/Core>
@@ -27,6 +29,20 @@ struct FitOptions {
   double primary_weight = 1.0;
   double secondary_weight = 1.0;
   double intersection_weight = 1.0;
+  // Eq. (1)'s intersection term between two arm segments (a left and a right
+  // upper arm, forearm or hand). true: the paper, every non-adjacent pair.
+  // false (mkpose's default): those pairs are left out, and the term keeps
+  // the arms out of the trunk and the legs only. The capsules are fatter than
+  // the limbs where they touch (median radii; a hand or a forearm is flat),
+  // so crossed arms resting on each other intersect as capsules, and eq. (1)
+  // pushes them apart off their landmarks, 3 cm at each hand in
+  // Fit.CrossedArmsRestingOnEachOtherKeepTheirLandmarks. Synthetic arms_cross
+  // (3 s, seeds 1-72; docs/EXPERIMENTS.md, "The arms' intersection pairs"):
+  // invalid edges kept 15.0% -> 13.3% (fewer on 45 seeds, more on 27), both
+  // hands' truth medians better (p < 0.005), the all-joint median 24.0 ->
+  // 23.3 mm (better on 55 seeds, worse on 16); every other scenario
+  // byte-identical (no arm touches the other).
+  bool intersection_between_arms = false;
   // Beyond eq. (1): a weak pull of every joint angle (not the root position)
   // toward the start posture, rad^-1 per unit of landmark metres. It fixes the
   // directions no landmark observes (spine and head twist, wrist roll, pelvis
@@ -174,8 +190,9 @@ struct FitOptions {
   void Register(OptionRegistry* r, const std::string& prefix);
 };
 
-// The landmark fit: eq. (1) with its temporal and spine pulls, without the
-// wrist pull and the surface term (FitOptions' defaults before 2026-12-24).
+// The landmark fit: eq. (1), every intersection pair included, with its
+// temporal and spine pulls, without the wrist pull and the surface term
+// (FitOptions' defaults before 2026-12-24).
 // The tests of the landmark fit's own properties and the benchmarks that
 // keep its figures comparable start from it.
 FitOptions LandmarkFitOptions();
@@ -191,6 +208,11 @@ struct LandmarkTargets {
   // the nearest point of the model's wrist-to-tip segment instead of the tip.
   std::array<bool, 2> hand_on_axis{};
 };
+
+// The pairs of `pairs` that eq. (1)'s intersection term sums under `options`
+// (FitOptions::intersection_between_arms).
+std::vector<std::pair<int, int>> IntersectionTermPairs(
+    const std::vector<std::pair<int, int>>& pairs, const FitOptions& options);
 
 // How a fit ended (pessimistic until the solver ran, as ceres::Solver::Summary).
 struct FitSummary {

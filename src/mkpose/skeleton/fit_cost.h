@@ -53,7 +53,11 @@ struct PostureCost {
               const PostureParams& start,
               const std::vector<Eigen::Vector3f>* blob = nullptr,
               const std::vector<int>* blob_labels = nullptr)
-      : dims(dims), pairs(pairs), targets(targets), options(options), start(start) {
+      : dims(dims),
+        pairs(IntersectionTermPairs(pairs, options)),
+        targets(targets),
+        options(options),
+        start(start) {
     for (int l = 0; l < kNumModelLandmarks; ++l)
       if (targets.valid[l]) active.push_back(l);
     // FitOptions::elbow_ring_along_share, for the elbows bent enough at the
