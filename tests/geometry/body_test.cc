@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <set>
+#include <string>
 #include <utility>
 
 namespace mkpose {
@@ -24,6 +25,13 @@ TEST(Body, CompatibilityIsFormatMdsAdjacency) {
       EXPECT_EQ(SegmentsCompatible(a, b), a == b || adjacent)
           << SegmentName(a) << " " << SegmentName(b);
     }
+}
+
+TEST(Body, ArmSegmentsAreTheUpperArmsForearmsAndHandsByName) {
+  const std::set<std::string> arms = {"LUpperArm", "LForearm", "LHand",
+                                      "RUpperArm", "RForearm", "RHand"};
+  for (int s = 0; s <= kNumSegments + 1; ++s)
+    EXPECT_EQ(IsArmSegment(s), arms.count(SegmentName(s)) > 0) << s;
 }
 
 TEST(Body, NamesFollowFormatMd) {

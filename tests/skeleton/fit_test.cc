@@ -901,12 +901,12 @@ TEST(Fit, IntersectionTermLeavesOutTheArmsPairsOnly) {
   paper.intersection_between_arms = true;
   EXPECT_EQ(IntersectionTermPairs(pairs, paper), pairs);
   const auto kept = IntersectionTermPairs(pairs, FitOptions());
-  auto arm = [](int s) { return s >= kLUpperArm && s <= kRHand; };
   int arms = 0;
-  for (const auto& [i, j] : pairs) arms += arm(i) && arm(j);
+  for (const auto& [i, j] : pairs) arms += IsArmSegment(i) && IsArmSegment(j);
   ASSERT_GT(arms, 0) << "the rest pose must have arm pairs";
   EXPECT_EQ(kept.size() + arms, pairs.size());
-  for (const auto& [i, j] : kept) EXPECT_FALSE(arm(i) && arm(j)) << i << " " << j;
+  for (const auto& [i, j] : kept)
+    EXPECT_FALSE(IsArmSegment(i) && IsArmSegment(j)) << i << " " << j;
   // An arm against the trunk stays in the term.
   EXPECT_NE(std::find(kept.begin(), kept.end(), std::pair<int, int>(kTorso, kLForearm)),
             kept.end());

@@ -62,6 +62,11 @@ int JointFromName(const std::string& name);
 // True when a and b (1..15) are the same segment or adjacent in FORMAT.md's list.
 bool SegmentsCompatible(int a, int b);
 
+// True for the six arm segments (upper arms, forearms, hands).
+constexpr bool IsArmSegment(int segment) {
+  return segment >= kLUpperArm && segment <= kRHand;
+}
+
 // The parent segment in the kinematic tree rooted at the pelvis (kNoSegment for
 // the pelvis), and the segment adjacency as FORMAT.md lists it.
 int ParentSegment(int segment);

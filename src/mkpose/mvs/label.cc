@@ -131,10 +131,6 @@ bool LabelOptions::Check(std::string* why) const {
 
 namespace {
 bool IsHand(int segment) { return segment == kLHand || segment == kRHand; }
-bool IsArm(int segment) {
-  return segment == kLUpperArm || segment == kLForearm || segment == kLHand ||
-         segment == kRUpperArm || segment == kRForearm || segment == kRHand;
-}
 // The distance from p to the surface of the capsule labelled `label`
 // (negative inside); -inf when the posture has none (the label is kept).
 double SurfaceDistance(const Eigen::Vector3d& p,
@@ -215,7 +211,7 @@ std::vector<int> LabelPreviousPoints(const std::vector<Eigen::Vector3f>& points,
         // unless a hand's capsule has a carried arm label far from its own
         // limb (LabelOptions::hand_keep_margin_m).
         if (options.hand_keep_margin_m >= 0 && IsHand(SegmentOfLabel(best)) &&
-            IsArm(SegmentOfLabel(previous_votes[i])) &&
+            IsArmSegment(SegmentOfLabel(previous_votes[i])) &&
             SurfaceDistance(p, posture, previous_votes[i]) > options.hand_keep_margin_m) {
           ++s.released;
         } else {

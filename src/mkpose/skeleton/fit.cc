@@ -26,10 +26,9 @@ FitOptions LandmarkFitOptions() {
 std::vector<std::pair<int, int>> IntersectionTermPairs(
     const std::vector<std::pair<int, int>>& pairs, const FitOptions& options) {
   if (options.intersection_between_arms) return pairs;
-  auto arm = [](int s) { return s >= kLUpperArm && s <= kRHand; };
   std::vector<std::pair<int, int>> out;
-  for (const auto& pair : pairs)
-    if (!(arm(pair.first) && arm(pair.second))) out.push_back(pair);
+  for (const auto& [i, j] : pairs)
+    if (!(IsArmSegment(i) && IsArmSegment(j))) out.emplace_back(i, j);
   return out;
 }
 
@@ -169,6 +168,9 @@ FitSummary FitPosture(const BodyDimensions& dims,
   out.num_landmarks = static_cast<int>(functor->active.size());
   out.num_pairs = static_cast<int>(functor->pairs.size());
   const int num_residuals = functor->num_residuals();
+  // The cost the problem owns (alive until it goes): its pairs are the
+  // intersection term's (IntersectionTermPairs), counted again at the end.
+  const internal::PostureCost* cost = functor;
   ceres::Problem problem;
   if (scales == nullptr) {
     problem.AddResidualBlock(
@@ -179,6 +181,7 @@ FitSummary FitPosture(const BodyDimensions& dims,
     auto* both =
         new internal::PostureAndLengthCost(*functor, options.length_prior_weight);
     delete functor;
+    cost = &both->cost;
     problem.AddResidualBlock(
         new ceres::AutoDiffCostFunction<internal::PostureAndLengthCost, ceres::DYNAMIC,
                                         kNumDof, kNumLengthScales>(both,
@@ -247,7 +250,7 @@ FitSummary FitPosture(const BodyDimensions& dims,
   }
   const ModelPose pose =
       ForwardKinematics(scales ? ApplyLengthScales(dims, *scales) : dims, *q);
-  for (const auto& [i, j] : IntersectionTermPairs(pairs, options)) {
+  for (const auto& [i, j] : cost->pairs) {
     const Capsule& a = pose.capsules[i - 1];
     const Capsule& b = pose.capsules[j - 1];
     // A micrometre of slack: the solver stops with touching capsules at c ~ 0.
