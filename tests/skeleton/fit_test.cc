@@ -847,6 +847,63 @@ TEST(Fit, ElbowRingOnTheArmNeitherDragsTheElbowNorLosesItsSwing) {
             FitResiduals(d, pairs, t, paper, truth, truth));
 }
 
+// FitOptions::bent_elbow_ring_weight: the bent left elbow's ring 10 cm up
+// its upper arm (where the geodesic cuts the inside of a bend at a contact),
+// every other landmark exact. At the paper's weight the fit drags the elbow
+// up the arm and turns the trunk to carry the shoulder away from the ring; at
+// the default weight the shoulders and the elbow move less than 0.4 as far,
+// and the other hand, the head and the feet stay within 1 cm. The ring's residual is the
+// weight times the joint's distance; an elbow straighter than elbow_ring_min_bend_rad at
+// the start keeps the paper's weight.
+TEST(Fit, ABentElbowsRingPullsLessAndTurnsTheTrunkLess) {
+  const BodyDimensions d = Dims();
+  const PostureParams truth = SomePosture();
+  const ModelPose want = ForwardKinematics(d, truth);
+  ASSERT_LT(truth[kDofLElbow], -FitOptions().elbow_ring_min_bend_rad);  // bent
+  const auto pairs = IntersectionPairs(d, RestPosture({0, 0, 1}, 0));
+  LandmarkTargets t = ExactTargets(d, truth);
+  const int ring = kNumPrimary + kLmLElbow;
+  t.position[ring] +=
+      0.10 * (want.joints[kJLShoulder] - want.joints[kJLElbow]).normalized();
+  auto fit = [&](const FitOptions& o) {
+    PostureParams q = truth;
+    const FitSummary s = FitPosture(d, pairs, t, o, &q);
+    EXPECT_TRUE(s.usable()) << s.BriefReport();
+    return q;
+  };
+  auto moved = [&](const PostureParams& q, int joint) {
+    return (ForwardKinematics(d, q).joints[joint] - want.joints[joint]).norm();
+  };
+  const FitOptions paper = LandmarkFitOptions();
+  ASSERT_EQ(paper.bent_elbow_ring_weight, 1.0);
+  const PostureParams q_paper = fit(paper);
+  FitOptions light = paper;
+  light.bent_elbow_ring_weight = FitOptions().bent_elbow_ring_weight;
+  ASSERT_LT(light.bent_elbow_ring_weight, 1.0);
+  const PostureParams q_light = fit(light);
+  // The paper's weight turns the trunk: both shoulders move (6.8 and 5.1 cm
+  // measured); the default's moves them and the elbow a quarter as far.
+  EXPECT_GT(moved(q_paper, kJLShoulder), 0.04);
+  EXPECT_GT(moved(q_paper, kJRShoulder), 0.03)
+      << "the paper's pull should turn the trunk";
+  EXPECT_GT(moved(q_paper, kJLElbow), 0.04) << "and drag the elbow";
+  for (int j : {kJLShoulder, kJRShoulder, kJLElbow})
+    EXPECT_LT(moved(q_light, j), 0.4 * moved(q_paper, j)) << JointName(j);
+  for (int j : {kJRHand, kJHead, kJLFoot, kJRFoot})
+    EXPECT_LT(moved(q_light, j), 0.01) << JointName(j);
+  // The residuals: the ring's is the weight times the elbow joint's offset.
+  const std::vector<double> r = FitResiduals(d, pairs, t, light, truth, truth);
+  const Eigen::Vector3d off = want.joints[kJLElbow] - t.position[ring];
+  for (int c = 0; c < 3; ++c)
+    EXPECT_NEAR(r[3 * ring + c], light.bent_elbow_ring_weight * off[c], 1e-12) << c;
+  PostureParams straighter = truth;
+  straighter[kDofLElbow] = -0.3;
+  EXPECT_EQ(FitResiduals(d, pairs, t, light, straighter, truth),
+            FitResiduals(d, pairs, t, paper, straighter, truth));
+  EXPECT_NE(FitResiduals(d, pairs, t, light, truth, truth),
+            FitResiduals(d, pairs, t, paper, truth, truth));
+}
+
 // LandmarkTargets::hand_on_axis: a hand's extremum 0.4 of the way from the
 // wrist (the fingers joined to a part they rest on), its arm's rings gated.
 // Pulled onto the tip it drags the hand back; pulled onto the hand's axis the
@@ -965,6 +1022,7 @@ TEST(Fit, SummaryStartsPessimisticAndBadOptionsThrow) {
       {"trunk_temporal_weight", [](FitOptions* o) { o->trunk_temporal_weight = -1; }},
       {"trunk_half_flat_m", [](FitOptions* o) { o->trunk_half_flat_m = -0.01; }},
       {"elbow_ring_along_share", [](FitOptions* o) { o->elbow_ring_along_share = 1.5; }},
+      {"bent_elbow_ring_weight", [](FitOptions* o) { o->bent_elbow_ring_weight = -0.1; }},
       {"elbow_ring_min_bend_rad", [](FitOptions* o) { o->elbow_ring_min_bend_rad = -1; }},
       {"trunk_half_flat_m", [](FitOptions* o) { o->trunk_half_flat_m = 0.3; }},
       {"landmark_loss_m", [](FitOptions* o) { o->landmark_loss_m = -0.1; }},

@@ -105,6 +105,7 @@ options:
   posture.fit.trunk_temporal_weight: 0
   posture.fit.trunk_half_flat_m: 0
   posture.fit.elbow_ring_along_share: 1
+  posture.fit.bent_elbow_ring_weight: 0.3
   posture.fit.elbow_ring_min_bend_rad: 0.5
   posture.fit.wrist_straight_weight: 0.5
   posture.fit.wrist_straight_without_ring_only: false

@@ -16,6 +16,7 @@ namespace mkpose {
 FitOptions LandmarkFitOptions() {
   FitOptions o;
   o.intersection_between_arms = true;
+  o.bent_elbow_ring_weight = 1;
   o.wrist_straight_weight = 0;
   o.surface_weight = 0;
   o.surface_rule = "axis";
@@ -45,6 +46,7 @@ bool FitOptions::Check(std::string* why) const {
   MKPOSE_CHECK_OPTION_GE(trunk_temporal_weight, 0.0);
   MKPOSE_CHECK_OPTION(elbow_ring_along_share >= 0 && elbow_ring_along_share <= 1,
                       elbow_ring_along_share, "in [0, 1]");
+  MKPOSE_CHECK_OPTION_GE(bent_elbow_ring_weight, 0.0);
   MKPOSE_CHECK_OPTION(elbow_ring_min_bend_rad >= 0 && elbow_ring_min_bend_rad < M_PI,
                       elbow_ring_min_bend_rad, "in [0, pi) rad");
   MKPOSE_CHECK_OPTION_GE(wrist_straight_weight, 0.0);
@@ -89,9 +91,12 @@ void FitOptions::Register(OptionRegistry* r, const std::string& p) {
   r->Add(p + "elbow_ring_along_share", &elbow_ring_along_share,
          "beyond eq. (1): share of an elbow ring's pull along its arm kept, 0 = the "
          "nearest point of the arm only (1 = paper)");
+  r->Add(p + "bent_elbow_ring_weight", &bent_elbow_ring_weight,
+         "beyond eq. (1): weight of a bent elbow's ring, times secondary_weight (1 = "
+         "paper)");
   r->Add(p + "elbow_ring_min_bend_rad", &elbow_ring_min_bend_rad,
-         "beyond eq. (1): elbow_ring_along_share only for elbows bent more than this in "
-         "the start posture, rad");
+         "beyond eq. (1): elbow_ring_along_share and bent_elbow_ring_weight only for "
+         "elbows bent more than this in the start posture, rad");
   r->Add(p + "wrist_straight_weight", &wrist_straight_weight,
          "beyond eq. (1): pull of each wrist toward straight (0 = paper)");
   r->Add(p + "wrist_straight_without_ring_only", &wrist_straight_without_ring_only,

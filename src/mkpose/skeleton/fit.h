@@ -80,9 +80,27 @@ struct FitOptions {
   // error better on nearly every seed, but the resting hand of hand_on_hip
   // no better, so not the default.
   double elbow_ring_along_share = 1.0;
-  // ... only for the elbows bent more than this (rad) in the start posture:
-  // a straight arm's ring is where its elbow is (with 0, tpose's hands are
-  // 1 mm worse; with 0.5, its tables are the same to the byte).
+  // Beyond eq. (1): the weight of a bent elbow's ring, times secondary_weight
+  // (1 = paper). The same inside-the-bend cut puts the ring of an elbow bent
+  // at a contact up its upper arm, a median 9 cm from the true elbow on
+  // synthetic arms_cross's right arm; at the paper's weight the fit turns
+  // the trunk to carry the shoulder away from it (arms_cross seed 2, frame
+  // set 72: the trunk turned about 30 degrees, the shoulders 8 and 10 cm off,
+  // the hips and the legs with them). A lighter ring still tells where the
+  // arm points. Measured at 0.3 against 1 (3 s synthetic sequences, `mkpose
+  // run --threads 1`, seeds better / worse; README, "Fitting the blob's
+  // surface"): arms_cross (seeds 1-72, then 73-144, not used to choose it)
+  // the all-joint truth median better on 55 / 11 and 59 / 10 seeds, the
+  // shoulders, hips and feet better, 13.3 -> 11.4% and 13.7 -> 11.2% of the
+  // invalid edges kept (43 / 29 on each set, p = 0.02 over both; 8 -> 1 and
+  // 4 -> 1 seeds above 20%); hand_on_hip (1-24) the all-joint median better
+  // on 20 / 2 and the shoulders 59.8 / 51.1 -> 44.4 / 38.6 mm, its resting
+  // hand and its edges within chance; tpose byte-identical.
+  double bent_elbow_ring_weight = 0.3;
+  // ... elbow_ring_along_share and bent_elbow_ring_weight only for the elbows
+  // bent more than this (rad) in the start posture: a straight arm's ring is
+  // where its elbow is (with 0, tpose's hands are 1 mm worse; with 0.5, its
+  // tables are the same to the byte).
   double elbow_ring_min_bend_rad = 0.5;
   // The defaults of the wrist pull and of the surface term (surface_weight,
   // surface_rule, surface_labels), with mvs.refine.contact_fraction 0.08, are
@@ -190,9 +208,9 @@ struct FitOptions {
   void Register(OptionRegistry* r, const std::string& prefix);
 };
 
-// The landmark fit: eq. (1), every intersection pair included, with its
-// temporal and spine pulls, without the wrist pull and the surface term
-// (FitOptions' defaults before 2026-12-24).
+// The landmark fit: eq. (1), every intersection pair included and every ring
+// at its weight, with its temporal and spine pulls, without the wrist pull and
+// the surface term (FitOptions' defaults before 2026-12-24).
 // The tests of the landmark fit's own properties and the benchmarks that
 // keep its figures comparable start from it.
 FitOptions LandmarkFitOptions();

@@ -60,12 +60,14 @@ struct PostureCost {
         start(start) {
     for (int l = 0; l < kNumModelLandmarks; ++l)
       if (targets.valid[l]) active.push_back(l);
-    // FitOptions::elbow_ring_along_share, for the elbows bent enough at the
-    // start.
-    for (int arm = 0; arm < 2; ++arm)
-      elbow_on_arm[arm] = options.elbow_ring_along_share < 1 &&
-                          std::abs(start[arm == 0 ? kDofLElbow : kDofRElbow]) >
-                              options.elbow_ring_min_bend_rad;
+    // FitOptions::elbow_ring_along_share and bent_elbow_ring_weight, for the
+    // elbows bent enough at the start.
+    for (int arm = 0; arm < 2; ++arm) {
+      const bool bent = std::abs(start[arm == 0 ? kDofLElbow : kDofRElbow]) >
+                        options.elbow_ring_min_bend_rad;
+      elbow_on_arm[arm] = bent && options.elbow_ring_along_share < 1;
+      elbow_weight[arm] = bent ? options.bent_elbow_ring_weight : 1.0;
+    }
     if (options.surface_weight > 0 && blob != nullptr && !blob->empty()) {
       const size_t n = blob->size();
       const size_t m = std::min<size_t>(n, static_cast<size_t>(options.surface_samples));
@@ -108,12 +110,14 @@ struct PostureCost {
     ForwardKinematicsT(dims, q, &pose, scale);
     int k = 0;
     for (int l : active) {
-      const double w = l < 5 ? options.primary_weight : options.secondary_weight;
-      T* r = residual + k;
-      k += 3;
       const int arm = l == kNumPrimary + kLmLElbow   ? 0
                       : l == kNumPrimary + kLmRElbow ? 1
                                                      : -1;
+      const double w = l < 5     ? options.primary_weight
+                       : arm < 0 ? options.secondary_weight
+                                 : options.secondary_weight * elbow_weight[arm];
+      T* r = residual + k;
+      k += 3;
       if (arm >= 0 && elbow_on_arm[arm]) {
         // FitOptions::elbow_ring_along_share: from the nearest point of the
         // upper arm's or the forearm's axis (the nearer decided on scalar
@@ -316,6 +320,7 @@ struct PostureCost {
   PostureParams start;
   std::vector<int> active;
   std::array<bool, 2> elbow_on_arm{};    // left, right: the ring pulls the arm
+  std::array<double, 2> elbow_weight{1, 1};  // left, right: bent_elbow_ring_weight or 1
   std::vector<Eigen::Vector3d> surface;  // the surface term's blob samples
   std::vector<int> surface_capsule;      // per sample: its label's capsule, or -1
   // Off: every pair's distance in Jets (the reference the tests compare with).
