@@ -6,6 +6,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <utility>
@@ -91,15 +92,18 @@ struct MvsAndNaiveRuns {
   double mvs_extremities, naive_extremities;
 };
 
-MvsAndNaiveRuns RunBoth(const std::string& scenario) {
-  const fs::path seq = SyntheticSequence(scenario, 3.0);
-  const fs::path mvs = RunPipeline(seq, scenario + "_mvs");
-  const fs::path naive = RunPipeline(seq, scenario + "_naive", {"mvs.enabled=false"});
+MvsAndNaiveRuns RunBoth(const fs::path& seq, const std::string& name) {
+  const fs::path mvs = RunPipeline(seq, name + "_mvs");
+  const fs::path naive = RunPipeline(seq, name + "_naive", {"mvs.enabled=false"});
   MvsAndNaiveRuns r{mvs, ReadJsonFile(mvs / "summary.json"),
                     ReadJsonFile(naive / "summary.json"), ExtremityMedian(mvs),
                     ExtremityMedian(naive)};
   EXPECT_TRUE(r.naive_summary["graph"].is_null());
   return r;
+}
+
+MvsAndNaiveRuns RunBoth(const std::string& scenario) {
+  return RunBoth(SyntheticSequence(scenario, 3.0), scenario);
 }
 
 // What holds today, as a regression guard: the refined graph keeps the valid
@@ -299,16 +303,27 @@ TEST(Mvs, InvalidEdgesAreSplitByContact) {
             std::string::npos);
 }
 
-// Issue 6's acceptance figures: the refined graph keeps at most 20% of the
-// naive graph's invalid edges and at least 95% of its valid ones, and the
-// head, hand and foot errors are lower than with the naive graph.
-void ExpectIssueFigures(const std::string& scenario) {
-  const MvsAndNaiveRuns r = RunBoth(scenario);
-  const Json& g = r.mvs_summary["graph"];
-  ASSERT_TRUE(g.is_object());
-  EXPECT_LE(g["invalid_kept_pct"].AsNumber(), 20.0);
-  EXPECT_GE(g["valid_kept_pct"].AsNumber(), 95.0);
-  EXPECT_LT(r.mvs_extremities, r.naive_extremities);
+// Issue 6's acceptance figures on the scenario's 3 s seeds 1..`seeds`: on
+// each, the refined graph keeps at most 20% of the naive graph's invalid
+// edges and at least 95% of its valid ones; and the head, hand and foot
+// errors (their mean over the seeds) are lower than with the naive graph.
+void ExpectIssueFigures(const std::string& scenario, int seeds = 1) {
+  double mvs = 0, naive = 0;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    const std::string name = scenario + "_seed" + std::to_string(seed);
+    // Seed 1 is the shared default sequence; the others are made here.
+    std::optional<TemporarySequence> other;
+    if (seed > 1) other.emplace(scenario, 3.0, seed);
+    const MvsAndNaiveRuns r =
+        seed == 1 ? RunBoth(scenario) : RunBoth(other->path(), name);
+    const Json& g = r.mvs_summary["graph"];
+    ASSERT_TRUE(g.is_object()) << name;
+    EXPECT_LE(g["invalid_kept_pct"].AsNumber(), 20.0) << name;
+    EXPECT_GE(g["valid_kept_pct"].AsNumber(), 95.0) << name;
+    mvs += r.mvs_extremities / seeds;
+    naive += r.naive_extremities / seeds;
+  }
+  EXPECT_LT(mvs, naive);
 }
 
 // Met on hand_on_hip since the contact band hangs its points as leaves
@@ -351,25 +366,7 @@ TEST(Mvs, IssueFiguresOnHandOnHip) { ExpectIssueFigures("hand_on_hip"); }
 // over the six. On seed 1 alone the five extremities' mean truth median is
 // 0.6 mm worse with the MVS (38.25 -> 38.87 mm); over seeds 1-72 it is better
 // on 58 seeds and worse on 14 (37.9 -> 36.8 mm), and seed 1 is one of those.
-TEST(Mvs, IssueFiguresOnArmsCross) {
-  double mvs = 0, naive = 0;
-  const int seeds = 6;
-  for (int seed = 1; seed <= seeds; ++seed) {
-    const TemporarySequence sequence("arms_cross", 3.0, seed);
-    const std::string run = "arms_cross_seed" + std::to_string(seed);
-    const fs::path m = RunPipeline(sequence.path(), run + "_mvs");
-    const fs::path n =
-        RunPipeline(sequence.path(), run + "_naive", {"mvs.enabled=false"});
-    const Json summary = ReadJsonFile(m / "summary.json");
-    const Json& g = summary["graph"];
-    ASSERT_TRUE(g.is_object()) << run;
-    EXPECT_LE(g["invalid_kept_pct"].AsNumber(), 20.0) << run;
-    EXPECT_GE(g["valid_kept_pct"].AsNumber(), 95.0) << run;
-    mvs += ExtremityMedian(m) / seeds;
-    naive += ExtremityMedian(n) / seeds;
-  }
-  EXPECT_LT(mvs, naive);
-}
+TEST(Mvs, IssueFiguresOnArmsCross) { ExpectIssueFigures("arms_cross", 6); }
 
 // The scenario's 3 s sequence run with the previous blob's labels from
 // `source` (mvs.label.previous_source); its refined graph must meet the

@@ -113,9 +113,8 @@ struct PostureCost {
       const int arm = l == kNumPrimary + kLmLElbow   ? 0
                       : l == kNumPrimary + kLmRElbow ? 1
                                                      : -1;
-      const double w = l < 5     ? options.primary_weight
-                       : arm < 0 ? options.secondary_weight
-                                 : options.secondary_weight * elbow_weight[arm];
+      const double w = (l < 5 ? options.primary_weight : options.secondary_weight) *
+                       (arm < 0 ? 1.0 : elbow_weight[arm]);
       T* r = residual + k;
       k += 3;
       if (arm >= 0 && elbow_on_arm[arm]) {
