@@ -287,6 +287,13 @@ TEST(Fit, AutomaticDerivativesMatchNumericOnes) {
   }
   ExpectJacobiansMatch(internal::PostureCost(d, {}, on_axis, LandmarkFitOptions(), start),
                        SomePosture());
+  // The head's extremum on its sphere (FitOptions::head_on_sphere), off the
+  // head's axis.
+  LandmarkTargets face = t;
+  face.position[kLmHead] += Eigen::Vector3d(0.06, 0.02, -0.03);
+  FitOptions sphere = LandmarkFitOptions();
+  sphere.head_on_sphere = true;
+  ExpectJacobiansMatch(internal::PostureCost(d, {}, face, sphere, start), SomePosture());
 }
 
 
@@ -902,6 +909,55 @@ TEST(Fit, ABentElbowsRingPullsLessAndTurnsTheTrunkLess) {
             FitResiduals(d, pairs, t, paper, straighter, truth));
   EXPECT_NE(FitResiduals(d, pairs, t, light, truth, truth),
             FitResiduals(d, pairs, t, paper, truth, truth));
+}
+
+// FitOptions::head_on_sphere: the head's extremum on the face, 8 cm in front
+// of the head's axis and a radius from its centre (where the refined graph
+// puts it when crossed forearms cover the chest), every other landmark exact.
+// Pulled onto the head's top it tilts the head forward (the head's centre
+// moves several centimetres); on the head's sphere it is where that sphere
+// is, and the head stays within 1 cm. At the top of the head the residuals
+// are the paper's.
+TEST(Fit, AHeadExtremumOnTheFaceDoesNotTiltTheHeadOnItsSphere) {
+  const BodyDimensions d = Dims();
+  const PostureParams truth = SomePosture();
+  const ModelPose want = ForwardKinematics(d, truth);
+  const auto pairs = IntersectionPairs(d, RestPosture({0, 0, 1}, 0));
+  LandmarkTargets t = ExactTargets(d, truth);
+  const Eigen::Vector3d centre = want.joints[kJHead];
+  const Eigen::Vector3d up = (want.landmarks[kLmHead] - centre).normalized();
+  // Ahead: left (the hips' line) cross up, x = y cross z.
+  const Eigen::Vector3d left = want.joints[kJLHip] - want.joints[kJRHip];
+  const Eigen::Vector3d ahead = left.cross(up).normalized();
+  const double r = d.radius[kHead];
+  ASSERT_GT(r, 0.05);
+  const double along = std::sqrt(r * r - 0.08 * 0.08);  // 8 cm ahead, on the sphere
+  t.position[kLmHead] = centre + 0.08 * ahead + along * up;
+  auto fit = [&](const FitOptions& o) {
+    PostureParams q = truth;
+    const FitSummary s = FitPosture(d, pairs, t, o, &q);
+    EXPECT_TRUE(s.usable()) << s.BriefReport();
+    return ForwardKinematics(d, q);
+  };
+  FitOptions o = LandmarkFitOptions();
+  ASSERT_FALSE(o.head_on_sphere);
+  const ModelPose top = fit(o);
+  EXPECT_GT((top.joints[kJHead] - centre).norm(), 0.03) << "the top pulled to the face";
+  o.head_on_sphere = true;
+  const ModelPose sphere = fit(o);
+  EXPECT_LT((sphere.joints[kJHead] - centre).norm(), 0.01);
+  for (int j : {kJNeck, kJLHand, kJRHand, kJLFoot, kJRFoot})
+    EXPECT_LT((sphere.joints[j] - want.joints[j]).norm(), 0.01) << JointName(j);
+  // The residual: the sphere's point nearest the target, minus the target.
+  LandmarkTargets crown = ExactTargets(d, truth);
+  crown.position[kLmHead] += 0.04 * up;  // above the top, on the axis
+  FitOptions paper = LandmarkFitOptions();
+  const std::vector<double> rp = FitResiduals(d, pairs, crown, paper, truth, truth);
+  const std::vector<double> rs = FitResiduals(d, pairs, crown, o, truth, truth);
+  ASSERT_EQ(rp.size(), rs.size());
+  for (size_t k = 0; k < rp.size(); ++k) EXPECT_NEAR(rs[k], rp[k], 1e-9) << k;
+  const std::vector<double> rf = FitResiduals(d, pairs, t, o, truth, truth);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(rf[c], 0.0, 1e-9) << c;
 }
 
 // LandmarkTargets::hand_on_axis: a hand's extremum 0.4 of the way from the

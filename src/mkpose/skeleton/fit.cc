@@ -17,6 +17,7 @@ FitOptions LandmarkFitOptions() {
   FitOptions o;
   o.intersection_between_arms = true;
   o.bent_elbow_ring_weight = 1;
+  o.head_on_sphere = false;
   o.wrist_straight_weight = 0;
   o.surface_weight = 0;
   o.surface_rule = "axis";
@@ -97,6 +98,9 @@ void FitOptions::Register(OptionRegistry* r, const std::string& p) {
   r->Add(p + "elbow_ring_min_bend_rad", &elbow_ring_min_bend_rad,
          "beyond eq. (1): elbow_ring_along_share and bent_elbow_ring_weight only for "
          "elbows bent more than this in the start posture, rad");
+  r->Add(p + "head_on_sphere", &head_on_sphere,
+         "beyond eq. (1): the head's extremum pulls the nearest point of the head's "
+         "sphere, not its top (false = paper)");
   r->Add(p + "wrist_straight_weight", &wrist_straight_weight,
          "beyond eq. (1): pull of each wrist toward straight (0 = paper)");
   r->Add(p + "wrist_straight_without_ring_only", &wrist_straight_without_ring_only,

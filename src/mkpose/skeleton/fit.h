@@ -196,6 +196,24 @@ struct FitOptions {
   // pulls with a twelfth of the force, so that the surface term can outvote
   // it. 0 = the paper's squares.
   double landmark_loss_m = 0.0;
+  // Beyond eq. (1): the head's extremum pulls the nearest point of the head's
+  // sphere (centre the Head joint, radius the head capsule's) instead of the
+  // head's top. The extremum is the head's point geodesically farthest from
+  // the rest of the body, which need not be the crown: when the refined graph
+  // lengthens the paths up the front of the trunk (crossed forearms cover the
+  // chest, their edges to it trimmed) it moves to the front of the head
+  // (synthetic arms_cross seed 1, 4 s, frame set 87: 8 cm ahead of the
+  // crown), and pulling the top onto it tilts the head forward (the head 6 cm
+  // off there, 3 cm with the naive graph). On the sphere such a point puts
+  // the head's centre a radius behind it; an extremum on the head's axis
+  // pulls as before. Measured against false (3 s synthetic sequences, `mkpose
+  // run --threads 1`, means of each seed's truth median, seeds better /
+  // worse; README, "The head's extremum on its sphere"): the head 34.9 ->
+  // 28.9 mm on arms_cross seeds 1-72 (72 / 0), 34.7 -> 27.9 on seeds 73-144
+  // (72 / 0), 38.7 -> 30.5 on hand_on_hip (24 / 0), 36.7 -> 29.3 on tpose
+  // (6 / 0), and on wave, turn, tool and two_workers; the neck 0.3 mm worse,
+  // the feet 0.1 mm worse; the edge figures within chance. false = paper.
+  bool head_on_sphere = true;
   // Elbows and knees bend one way only (with 0.15 rad of hyperextension).
   bool joint_limits = false;
   // Length-scale fit (initialisation): the prior pulling each scale to 1,
@@ -208,9 +226,10 @@ struct FitOptions {
   void Register(OptionRegistry* r, const std::string& prefix);
 };
 
-// The landmark fit: eq. (1), every intersection pair included and every ring
-// at its weight, with its temporal and spine pulls, without the wrist pull and
-// the surface term (FitOptions' defaults before 2026-12-24).
+// The landmark fit: eq. (1), every intersection pair included, every ring
+// at its weight and the head's top on its extremum, with its temporal and
+// spine pulls, without the wrist pull and the surface term (FitOptions'
+// defaults before 2026-12-24).
 // The tests of the landmark fit's own properties and the benchmarks that
 // keep its figures comparable start from it.
 FitOptions LandmarkFitOptions();

@@ -145,6 +145,16 @@ struct PostureCost {
             pt, pose.landmarks[kNumPrimary + (l == kLmLHand ? kLmLWrist : kLmRWrist)],
             pose.landmarks[l]);
         for (int e = 0; e < 3; ++e) r[e] = T(w) * (c[e] - pt[e]);
+      } else if (l == kLmHead && options.head_on_sphere) {
+        // FitOptions::head_on_sphere: from the nearest point of the head's
+        // sphere (its centre the Head joint, radius the capsule's).
+        const V3<T> pt = targets.position[l].cast<T>();
+        const V3<T> c = pose.joints[kJHead];
+        const V3<T> d = pt - c;
+        using std::sqrt;
+        const T n = sqrt(d.squaredNorm() + T(1e-12));
+        const T s = T(dims.radius[kHead]) / n;
+        for (int e = 0; e < 3; ++e) r[e] = T(w) * (c[e] + s * d[e] - pt[e]);
       } else {
         for (int c = 0; c < 3; ++c)
           r[c] = T(w) * (pose.landmarks[l][c] - T(targets.position[l][c]));
