@@ -366,8 +366,9 @@ TEST(Mvs, IssueFiguresOnHandOnHip) { ExpectIssueFigures("hand_on_hip"); }
 // over the six. On seed 1 alone the five extremities' mean truth median is
 // 0.6 mm worse with the MVS (38.25 -> 38.87 mm); over seeds 1-72 it is better
 // on 58 seeds and worse on 14 (37.9 -> 36.8 mm), and seed 1 is one of those.
-// Since posture.fit.head_on_sphere: seed 1 37.53 -> 38.59 mm, seeds 1-6
-// 37.61 -> 37.17 mm, seeds 1-72 better on 56, worse on 16 (36.4 -> 35.7 mm).
+// Since posture.fit.head_on_sphere and the Head joint at the head's centre
+// (skeleton/model.h): seed 1 35.31 -> 36.33 mm, seeds 1-6 35.61 -> 35.01 mm,
+// seeds 1-72 better on 62, worse on 10 (34.7 -> 33.8 mm).
 TEST(Mvs, IssueFiguresOnArmsCross) { ExpectIssueFigures("arms_cross", 6); }
 
 // The scenario's 3 s sequence run with the previous blob's labels from

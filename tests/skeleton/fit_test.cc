@@ -68,8 +68,21 @@ TEST(Model, RestPoseIsATPoseFacingYaw) {
   EXPECT_GT(p.landmarks[kLmLFoot].y(), p.joints[kJLAnkle].y() + 0.1);  // toes forward
   EXPECT_NEAR((p.joints[kJLElbow] - p.joints[kJLShoulder]).norm(), d.upper_arm, 1e-9);
   EXPECT_NEAR((p.joints[kJRKnee] - p.joints[kJRAnkle]).norm(), d.shank, 1e-9);
-  // Head top is the head capsule's surface point on its axis.
-  EXPECT_NEAR((p.landmarks[0] - p.joints[kJHead]).norm(), d.radius[kHead], 1e-9);
+  // Head top is the head capsule's surface point on its axis; the Head joint,
+  // the head's centre, lies on that axis deeper than the capsule's end.
+  const Eigen::Vector3d axis_end = p.capsules[kHead - 1].b;
+  EXPECT_NEAR((p.landmarks[0] - axis_end).norm(), d.radius[kHead], 1e-9);
+  ASSERT_GT(d.head_centre_below_top, d.radius[kHead]);
+  EXPECT_NEAR((p.landmarks[0] - p.joints[kJHead]).norm(), d.head_centre_below_top, 1e-9);
+  EXPECT_NEAR((axis_end - p.joints[kJHead]).norm(), HeadAxisBeyondJoint(d), 1e-9);
+  EXPECT_NEAR((p.landmarks[0] - p.joints[kJHead])
+                  .normalized()
+                  .dot((p.landmarks[0] - p.joints[kJNeck]).normalized()),
+              1.0, 1e-12);
+  BodyDimensions old = d;
+  old.head_centre_below_top = 0;  // one radius: the top sphere's centre
+  const ModelPose o = ForwardKinematics(old, RestPosture({0, 0, 1}, M_PI / 2));
+  EXPECT_LT((o.joints[kJHead] - axis_end).norm(), 1e-12);
   for (int s = 0; s < kNumSegments; ++s) EXPECT_EQ(p.capsules[s].segment, s + 1);
 }
 
@@ -85,7 +98,9 @@ TEST(Model, CapsulesFromJointsAreForwardKinematicsCapsules) {
     PostureParams q = RestPosture({u(rng), u(rng), 1.0}, u(rng));
     for (int k = kDofRootRx; k < kNumDof; ++k) q[k] = trial == 0 ? 0.0 : u(rng);
     const ModelPose pose = ForwardKinematics(d, q);
-    const auto capsules = CapsulesFromJoints(pose.joints, d.radius);
+    ASSERT_GT(HeadAxisBeyondJoint(d), 0.01);  // the Head joint below the axis' end
+    const auto capsules =
+        CapsulesFromJoints(pose.joints, d.radius, HeadAxisBeyondJoint(d));
     for (int s = 0; s < kNumSegments; ++s) {
       const Capsule& want = pose.capsules[s];
       const Capsule& got = capsules[s];
@@ -924,7 +939,7 @@ TEST(Fit, AHeadExtremumOnTheFaceDoesNotTiltTheHeadOnItsSphere) {
   const ModelPose want = ForwardKinematics(d, truth);
   const auto pairs = IntersectionPairs(d, RestPosture({0, 0, 1}, 0));
   LandmarkTargets t = ExactTargets(d, truth);
-  const Eigen::Vector3d centre = want.joints[kJHead];
+  const Eigen::Vector3d centre = want.capsules[kHead - 1].b;  // the sphere's
   const Eigen::Vector3d up = (want.landmarks[kLmHead] - centre).normalized();
   // Ahead: left (the hips' line) cross up, x = y cross z.
   const Eigen::Vector3d left = want.joints[kJLHip] - want.joints[kJRHip];
@@ -942,10 +957,11 @@ TEST(Fit, AHeadExtremumOnTheFaceDoesNotTiltTheHeadOnItsSphere) {
   FitOptions o = LandmarkFitOptions();
   ASSERT_FALSE(o.head_on_sphere);
   const ModelPose top = fit(o);
-  EXPECT_GT((top.joints[kJHead] - centre).norm(), 0.03) << "the top pulled to the face";
+  EXPECT_GT((top.joints[kJHead] - want.joints[kJHead]).norm(), 0.03)
+      << "the top pulled to the face";
   o.head_on_sphere = true;
   const ModelPose sphere = fit(o);
-  EXPECT_LT((sphere.joints[kJHead] - centre).norm(), 0.01);
+  EXPECT_LT((sphere.joints[kJHead] - want.joints[kJHead]).norm(), 0.01);
   for (int j : {kJNeck, kJLHand, kJRHand, kJLFoot, kJRFoot})
     EXPECT_LT((sphere.joints[j] - want.joints[j]).norm(), 0.01) << JointName(j);
   // The residual: the sphere's point nearest the target, minus the target.

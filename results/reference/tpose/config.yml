@@ -76,6 +76,7 @@ options:
   posture.proportions.pelvis_to_torso: 0.15
   posture.proportions.torso_to_neck: 0.12
   posture.proportions.neck_to_head_top: 0.17
+  posture.proportions.head_centre_below_top: 0.065
   posture.proportions.shoulder_half_width: 0.1
   posture.proportions.shoulder_drop: 0.02
   posture.proportions.upper_arm: 0.186

@@ -197,7 +197,7 @@ struct FitOptions {
   // it. 0 = the paper's squares.
   double landmark_loss_m = 0.0;
   // Beyond eq. (1): the head's extremum pulls the nearest point of the head's
-  // sphere (centre the Head joint, radius the head capsule's) instead of the
+  // sphere (the head capsule's top: its axis end, its radius) instead of the
   // head's top. The extremum is the head's point geodesically farthest from
   // the rest of the body, which need not be the crown: when the refined graph
   // lengthens the paths up the front of the trunk (crossed forearms cover the
@@ -208,7 +208,8 @@ struct FitOptions {
   // the head's centre a radius behind it; an extremum on the head's axis
   // pulls as before. Measured against false (3 s synthetic sequences, `mkpose
   // run --threads 1`, means of each seed's truth median, seeds better /
-  // worse; README, "The head's extremum on its sphere"): the head 34.9 ->
+  // worse, the Head joint then at the capsule's axis end; README, "The
+  // head's extremum on its sphere"): the head 34.9 ->
   // 28.9 mm on arms_cross seeds 1-72 (72 / 0), 34.7 -> 27.9 on seeds 73-144
   // (72 / 0), 38.7 -> 30.5 on hand_on_hip (24 / 0), 36.7 -> 29.3 on tpose
   // (6 / 0), and on wave, turn, tool and two_workers; the neck 0.3 mm worse,

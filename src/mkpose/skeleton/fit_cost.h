@@ -147,9 +147,9 @@ struct PostureCost {
         for (int e = 0; e < 3; ++e) r[e] = T(w) * (c[e] - pt[e]);
       } else if (l == kLmHead && options.head_on_sphere) {
         // FitOptions::head_on_sphere: from the nearest point of the head's
-        // sphere (its centre the Head joint, radius the capsule's).
+        // sphere (its centre the head capsule's axis end, radius the capsule's).
         const V3<T> pt = targets.position[l].cast<T>();
-        const V3<T> c = pose.joints[kJHead];
+        const V3<T> c = pose.b[kHead - 1];
         const V3<T> d = pt - c;
         using std::sqrt;
         const T n = sqrt(d.squaredNorm() + T(1e-12));

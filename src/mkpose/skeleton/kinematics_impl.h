@@ -5,6 +5,7 @@
 #include <ceres/rotation.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -70,11 +71,11 @@ void ForwardKinematicsT(const BodyDimensions& d, const T* q, PoseT<T>* out,
   const M3<T> Rh = Rt * FromAngleAxis(q + kDofNeck);
   const V3<T> head_dir = Rh * C<T>(0, 0, 1);
   const V3<T> head_top = neck + head_dir * T(d.neck_to_head_top);
-  const V3<T> head = head_top - head_dir * T(r[kHead]);
+  const V3<T> head = head_top - head_dir * T(r[kHead]);  // the capsule's axis end
   J[kJPelvis] = pelvis;
   J[kJTorso] = torso;
   J[kJNeck] = neck;
-  J[kJHead] = head;
+  J[kJHead] = head_top - head_dir * T(std::max(r[kHead], d.head_centre_below_top));
   out->a[kHead - 1] = neck, out->b[kHead - 1] = head;
   out->a[kTorso - 1] = torso, out->b[kTorso - 1] = neck;
   out->a[kPelvis - 1] = pelvis + Rr * C<T>(0, d.hip_half_width, 0);

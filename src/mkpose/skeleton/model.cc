@@ -18,6 +18,9 @@ bool ProportionOptions::Check(std::string* why) const {
   MKPOSE_CHECK_OPTION_GT(pelvis_to_torso, 0.0);
   MKPOSE_CHECK_OPTION_GT(torso_to_neck, 0.0);
   MKPOSE_CHECK_OPTION_GT(neck_to_head_top, head_radius);
+  MKPOSE_CHECK_OPTION(
+      head_centre_below_top >= 0 && head_centre_below_top < neck_to_head_top,
+      head_centre_below_top, "in [0, neck_to_head_top)");
   MKPOSE_CHECK_OPTION_GT(shoulder_half_width, 0.0);
   MKPOSE_CHECK_OPTION_GE(shoulder_drop, 0.0);
   MKPOSE_CHECK_OPTION_GT(upper_arm, 0.0);
@@ -49,6 +52,9 @@ void ProportionOptions::Register(OptionRegistry* r, const std::string& p) {
   r->Add(p + "torso_to_neck", &torso_to_neck, "torso joint to neck joint" + h);
   r->Add(p + "neck_to_head_top", &neck_to_head_top,
          "neck joint to the top of the head" + h);
+  r->Add(p + "head_centre_below_top", &head_centre_below_top,
+         "the Head joint (the head's centre) below the top of the head" + h +
+             "; 0 = one head radius");
   r->Add(p + "shoulder_half_width", &shoulder_half_width, "neck to a shoulder joint" + h);
   r->Add(p + "shoulder_drop", &shoulder_drop, "shoulder joints below the neck joint" + h);
   r->Add(p + "upper_arm", &upper_arm, "shoulder to elbow" + h);
@@ -79,6 +85,7 @@ BodyDimensions DimensionsFromHeight(double H, const ProportionOptions& p) {
   d.pelvis_to_torso = p.pelvis_to_torso * H;
   d.torso_to_neck = p.torso_to_neck * H;
   d.neck_to_head_top = p.neck_to_head_top * H;
+  d.head_centre_below_top = p.head_centre_below_top * H;
   d.shoulder_half_width = p.shoulder_half_width * H;
   d.shoulder_drop = p.shoulder_drop * H;
   d.upper_arm = p.upper_arm * H;
@@ -125,9 +132,15 @@ ModelPose ForwardKinematics(const BodyDimensions& dims, const PostureParams& q) 
   return out;
 }
 
+double HeadAxisBeyondJoint(const BodyDimensions& d) {
+  return d.head_centre_below_top > 0
+             ? std::max(0.0, d.head_centre_below_top - d.radius[kHead])
+             : 0.0;
+}
+
 std::array<Capsule, kNumSegments> CapsulesFromJoints(
     const std::array<Eigen::Vector3d, kNumJoints>& J,
-    const std::array<double, kNumSegments + 1>& radius) {
+    const std::array<double, kNumSegments + 1>& radius, double head_axis_beyond_joint) {
   std::array<Capsule, kNumSegments> c;
   auto Set = [&](int segment, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
     c[segment - 1] = Capsule(a, b, radius[segment], segment);
@@ -140,7 +153,13 @@ std::array<Capsule, kNumSegments> CapsulesFromJoints(
     const double axis = std::max(0.0, length - radius[segment]);
     Set(segment, base, length > 0 ? Eigen::Vector3d(base + d * (axis / length)) : base);
   };
-  Set(kHead, J[kJNeck], J[kJHead]);
+  {
+    const Eigen::Vector3d up = J[kJHead] - J[kJNeck];
+    const double n = up.norm();
+    Set(kHead, J[kJNeck],
+        n > 0 ? Eigen::Vector3d(J[kJHead] + up * (head_axis_beyond_joint / n))
+              : J[kJHead]);
+  }
   Set(kTorso, J[kJTorso], J[kJNeck]);
   // The hips lie at pelvis + R (0, +-w, -drop): half their difference is the
   // pelvis capsule's lateral half-axis R (0, w, 0).

@@ -81,6 +81,10 @@ struct BodyDimensions {
   double hand = 0.19;          // wrist to fingertip
   double foot_forward = 0.21;  // ankle to toe tip, forward
   double foot_drop = 0.055;    // ankle to toe tip, down
+  // The Head joint below the top of the head, along the head's axis (m): the
+  // head's centre. 0: one head radius, the centre of the head capsule's top
+  // sphere (where the capsule's axis ends either way).
+  double head_centre_below_top = 0.114;
   // Capsule radius per Segment id (index 0 unused).
   std::array<double, kNumSegments + 1> radius{0,     0.095, 0.16,  0.13,  0.05, 0.04,
                                               0.035, 0.05,  0.04,  0.035, 0.07, 0.052,
@@ -111,6 +115,12 @@ struct ProportionOptions {
   double hand = 0.108;
   double foot_forward = 0.12;  // of the 0.152 H foot, ~0.03 H is behind the ankle
   double foot_drop = 0.029;    // toe tip ~ 0.01 H above the floor
+  // The Head joint, the head's centre, half the 0.130 H chin-to-crown head
+  // height below the top of the head. 0: one head radius below it, the centre
+  // of the head capsule's top sphere (mkpose before 2026-12-25). A head is
+  // taller than it is wide or deep, so a radius (measured sideways at the
+  // T-pose) puts the joint 2-3 cm above the head's centre.
+  double head_centre_below_top = 0.065;
   // Capsule radii before they are measured: head, torso, pelvis, upper arm,
   // forearm, hand, thigh, shank, foot.
   double head_radius = 0.054, torso_radius = 0.09, pelvis_radius = 0.075;
@@ -146,9 +156,15 @@ ModelPose ForwardKinematics(const BodyDimensions& dims, const PostureParams& q);
 // joint). For ForwardKinematics' own joints these are its capsules; for
 // another body's joints (mvs.label.previous_source = truth_skeleton), the
 // model's shape on that skeleton.
+// `head_axis_beyond_joint` (m): the head's axis goes on past the Head joint
+// by this much (ForwardKinematics' own joints: HeadAxisBeyondJoint).
 std::array<Capsule, kNumSegments> CapsulesFromJoints(
     const std::array<Eigen::Vector3d, kNumJoints>& joints,
-    const std::array<double, kNumSegments + 1>& radius);
+    const std::array<double, kNumSegments + 1>& radius,
+    double head_axis_beyond_joint = 0);
+// How far ForwardKinematics' head axis ends beyond its Head joint (m): the
+// joint's depth below the head's top less the head's radius, at least 0.
+double HeadAxisBeyondJoint(const BodyDimensions& dims);
 
 // The capsule (index = segment - 1) whose axis is nearest p, and that
 // distance.
