@@ -38,6 +38,23 @@ TEST(Pipeline, TPoseWithinTheIssuesErrorBounds) {
   // 0.07 m against the true joint centres (paper: 0.149 m on its T-pose).
   EXPECT_LE(Figure(summary, "error_vicon_m", "median"), 0.10);
   EXPECT_LE(Figure(summary, "error_truth_m", "median"), 0.07);
+  // The Head joint is the head's centre (posture.proportions.
+  // head_centre_below_top): within 2.2 cm of the truth's (median). At the
+  // head capsule's axis end, one head radius below the crown, it was 2.6 cm
+  // on this sequence.
+  {
+    const auto joints = ReadCsv(out / "joints.csv");
+    ASSERT_GT(joints.size(), 1u);
+    const int name = Column(joints[0], "joint"),
+              med = Column(joints[0], "truth_median_m");
+    int found = 0;
+    for (size_t r = 1; r < joints.size(); ++r)
+      if (joints[r][name] == "Head") {
+        EXPECT_LT(std::stod(joints[r][med]), 0.022);
+        ++found;
+      }
+    EXPECT_EQ(found, 1);
+  }
   // Every frame set yields a posture or a counted outcome.
   const auto frames = ReadCsv(out / "frames.csv");
   ASSERT_GT(frames.size(), 1u);

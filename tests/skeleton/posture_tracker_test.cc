@@ -491,6 +491,19 @@ TEST(PostureTracker, EmptyBlobAndBadOptions) {
       EXPECT_NE(std::string(e.what()).find(c.name), std::string::npos) << e.what();
     }
   }
+  // The Head joint's depth below the head's top: from 0 (one radius) to
+  // short of the neck.
+  for (double depth : {-0.01, 0.17, std::nan("")}) {
+    bad = PostureTrackerOptions();
+    bad.proportions.head_centre_below_top = depth;
+    try {
+      PostureTracker{bad};
+      ADD_FAILURE() << "head_centre_below_top = " << depth << " accepted";
+    } catch (const OptionError& e) {
+      EXPECT_NE(std::string(e.what()).find("head_centre_below_top"), std::string::npos)
+          << e.what();
+    }
+  }
   // Every option has a dotted name, and a set value reaches the struct.
   PostureTrackerOptions o;
   OptionRegistry r;
@@ -499,6 +512,8 @@ TEST(PostureTracker, EmptyBlobAndBadOptions) {
   EXPECT_EQ(o.fit.max_iterations, 7);
   EXPECT_TRUE(r.Has("posture.landmarks.tpose.min_arm_span_ratio"));
   EXPECT_TRUE(r.Has("posture.agex.num_extrema"));
+  r.Set("posture.proportions.head_centre_below_top", "0");
+  EXPECT_EQ(o.proportions.head_centre_below_top, 0.0);
 }
 
 }  // namespace
