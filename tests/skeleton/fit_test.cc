@@ -927,12 +927,12 @@ TEST(Fit, ABentElbowsRingPullsLessAndTurnsTheTrunkLess) {
 }
 
 // FitOptions::head_on_sphere: the head's extremum on the face, 8 cm in front
-// of the head's axis and a radius from its centre (where the refined graph
-// puts it when crossed forearms cover the chest), every other landmark exact.
-// Pulled onto the head's top it tilts the head forward (the head's centre
-// moves several centimetres); on the head's sphere it is where that sphere
-// is, and the head stays within 1 cm. At the top of the head the residuals
-// are the paper's.
+// of the head's axis and a radius from the head capsule's axis end (where the
+// refined graph puts it when crossed forearms cover the chest), every other
+// landmark exact. Pulled onto the head's top it tilts the head forward (the
+// Head joint 5.4 cm off, measured); on the head's sphere it is where that
+// sphere is, and the head stays within 1 cm (0.9 mm). At the top of the head
+// the residuals are the paper's.
 TEST(Fit, AHeadExtremumOnTheFaceDoesNotTiltTheHeadOnItsSphere) {
   const BodyDimensions d = Dims();
   const PostureParams truth = SomePosture();
