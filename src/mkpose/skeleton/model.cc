@@ -133,9 +133,7 @@ ModelPose ForwardKinematics(const BodyDimensions& dims, const PostureParams& q) 
 }
 
 double HeadAxisBeyondJoint(const BodyDimensions& d) {
-  return d.head_centre_below_top > 0
-             ? std::max(0.0, d.head_centre_below_top - d.radius[kHead])
-             : 0.0;
+  return std::max(0.0, d.head_centre_below_top - d.radius[kHead]);
 }
 
 std::array<Capsule, kNumSegments> CapsulesFromJoints(

@@ -82,8 +82,8 @@ struct BodyDimensions {
   double foot_forward = 0.21;  // ankle to toe tip, forward
   double foot_drop = 0.055;    // ankle to toe tip, down
   // The Head joint below the top of the head, along the head's axis (m): the
-  // head's centre. 0: one head radius, the centre of the head capsule's top
-  // sphere (where the capsule's axis ends either way).
+  // head's centre. At least one head radius: a smaller value (0 included)
+  // puts it at the head capsule's axis end, the centre of its top sphere.
   double head_centre_below_top = 0.114;
   // Capsule radius per Segment id (index 0 unused).
   std::array<double, kNumSegments + 1> radius{0,     0.095, 0.16,  0.13,  0.05, 0.04,
@@ -150,7 +150,8 @@ ModelPose ForwardKinematics(const BodyDimensions& dims, const PostureParams& q);
 // ModelPose::joints) instead of its parameters, with `radius` per Segment id:
 // each axis between the joints ForwardKinematics puts it on, the pelvis's
 // between the hips' lateral offsets from the Pelvis joint, and the head's,
-// hands' and feet's ending where those joints imply (the head centre; one
+// hands' and feet's ending where those joints imply (the Head joint, or
+// head_axis_beyond_joint past it along the neck's line; one
 // radius short of the fingertip twice as far from the wrist as the Hand
 // joint, and of the toe tip 1.5 times as far from the ankle as the Foot
 // joint). For ForwardKinematics' own joints these are its capsules; for
