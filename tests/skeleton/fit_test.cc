@@ -47,6 +47,22 @@ LandmarkTargets ExactTargets(const BodyDimensions& d, const PostureParams& q) {
   return t;
 }
 
+// How far `joint` of `q`'s pose lies from `want`'s.
+double JointMoved(const BodyDimensions& d, const PostureParams& q, const ModelPose& want,
+                  int joint) {
+  return (ForwardKinematics(d, q).joints[joint] - want.joints[joint]).norm();
+}
+
+// The posture fitted to `t` from `start`, the fit expected usable.
+PostureParams FitFrom(const BodyDimensions& d,
+                      const std::vector<std::pair<int, int>>& pairs,
+                      const LandmarkTargets& t, const FitOptions& o,
+                      PostureParams start) {
+  const FitSummary s = FitPosture(d, pairs, t, o, &start);
+  EXPECT_TRUE(s.usable()) << s.BriefReport();
+  return start;
+}
+
 // Every joint of `q`'s pose within `tolerance_m` of `want`'s, but `skip`.
 void ExpectJointsNear(const BodyDimensions& d, const PostureParams& q,
                       const ModelPose& want, double tolerance_m, int skip = -1) {
@@ -834,7 +850,7 @@ TEST(Fit, ElbowRingOnTheArmNeitherDragsTheElbowNorLosesItsSwing) {
   Eigen::Vector3d& ring = t.position[kNumPrimary + kLmLElbow];
   ring += 0.05 * (want.joints[kJLShoulder] - want.joints[kJLElbow]).normalized();
   auto moved = [&](const PostureParams& q, int joint) {
-    return (ForwardKinematics(d, q).joints[joint] - want.joints[joint]).norm();
+    return JointMoved(d, q, want, joint);
   };
   FitOptions o = LandmarkFitOptions();
   PostureParams q = truth;
@@ -887,14 +903,9 @@ TEST(Fit, ABentElbowsRingPullsLessAndTurnsTheTrunkLess) {
   const int ring = kNumPrimary + kLmLElbow;
   t.position[ring] +=
       0.10 * (want.joints[kJLShoulder] - want.joints[kJLElbow]).normalized();
-  auto fit = [&](const FitOptions& o) {
-    PostureParams q = truth;
-    const FitSummary s = FitPosture(d, pairs, t, o, &q);
-    EXPECT_TRUE(s.usable()) << s.BriefReport();
-    return q;
-  };
+  auto fit = [&](const FitOptions& o) { return FitFrom(d, pairs, t, o, truth); };
   auto moved = [&](const PostureParams& q, int joint) {
-    return (ForwardKinematics(d, q).joints[joint] - want.joints[joint]).norm();
+    return JointMoved(d, q, want, joint);
   };
   const FitOptions paper = LandmarkFitOptions();
   ASSERT_EQ(paper.bent_elbow_ring_weight, 1.0);
@@ -948,22 +959,15 @@ TEST(Fit, AHeadExtremumOnTheFaceDoesNotTiltTheHeadOnItsSphere) {
   ASSERT_GT(r, 0.05);
   const double along = std::sqrt(r * r - 0.08 * 0.08);  // 8 cm ahead, on the sphere
   t.position[kLmHead] = centre + 0.08 * ahead + along * up;
-  auto fit = [&](const FitOptions& o) {
-    PostureParams q = truth;
-    const FitSummary s = FitPosture(d, pairs, t, o, &q);
-    EXPECT_TRUE(s.usable()) << s.BriefReport();
-    return ForwardKinematics(d, q);
-  };
   FitOptions o = LandmarkFitOptions();
   ASSERT_FALSE(o.head_on_sphere);
-  const ModelPose top = fit(o);
-  EXPECT_GT((top.joints[kJHead] - want.joints[kJHead]).norm(), 0.03)
-      << "the top pulled to the face";
+  const PostureParams top = FitFrom(d, pairs, t, o, truth);
+  EXPECT_GT(JointMoved(d, top, want, kJHead), 0.03) << "the top pulled to the face";
   o.head_on_sphere = true;
-  const ModelPose sphere = fit(o);
-  EXPECT_LT((sphere.joints[kJHead] - want.joints[kJHead]).norm(), 0.01);
+  const PostureParams sphere = FitFrom(d, pairs, t, o, truth);
+  EXPECT_LT(JointMoved(d, sphere, want, kJHead), 0.01);
   for (int j : {kJNeck, kJLHand, kJRHand, kJLFoot, kJRFoot})
-    EXPECT_LT((sphere.joints[j] - want.joints[j]).norm(), 0.01) << JointName(j);
+    EXPECT_LT(JointMoved(d, sphere, want, j), 0.01) << JointName(j);
   // The residual: the sphere's point nearest the target, minus the target.
   LandmarkTargets crown = ExactTargets(d, truth);
   crown.position[kLmHead] += 0.04 * up;  // above the top, on the axis
@@ -991,7 +995,7 @@ TEST(Fit, AHandTargetOnTheAxisDoesNotDragTheTipOntoIt) {
   ASSERT_GT((tip - w).norm(), 0.15);
   t.position[kLmLHand] = w + 0.4 * (tip - w);
   auto moved = [&](const PostureParams& q, int joint) {
-    return (ForwardKinematics(d, q).joints[joint] - want.joints[joint]).norm();
+    return JointMoved(d, q, want, joint);
   };
   const FitOptions o = LandmarkFitOptions();
   PostureParams q = truth;

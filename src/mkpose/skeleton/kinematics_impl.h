@@ -5,7 +5,6 @@
 #include <ceres/rotation.h>
 
 #include <Eigen/Core>
-#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -75,7 +74,7 @@ void ForwardKinematicsT(const BodyDimensions& d, const T* q, PoseT<T>* out,
   J[kJPelvis] = pelvis;
   J[kJTorso] = torso;
   J[kJNeck] = neck;
-  J[kJHead] = head_top - head_dir * T(std::max(r[kHead], d.head_centre_below_top));
+  J[kJHead] = head - head_dir * T(HeadAxisBeyondJoint(d));
   out->a[kHead - 1] = neck, out->b[kHead - 1] = head;
   out->a[kTorso - 1] = torso, out->b[kTorso - 1] = neck;
   out->a[kPelvis - 1] = pelvis + Rr * C<T>(0, d.hip_half_width, 0);
