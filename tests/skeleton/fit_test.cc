@@ -47,6 +47,22 @@ LandmarkTargets ExactTargets(const BodyDimensions& d, const PostureParams& q) {
   return t;
 }
 
+// FitOptions::elbow_ring_min_bend_rad: with `bent` (its left elbow bent more
+// than `o`'s threshold) as the start posture `o`'s residuals differ from the
+// landmark fit's; with that elbow bent only 0.3 rad they are the same.
+void ExpectOnlyTheBentElbowLeavesThePapersResiduals(
+    const BodyDimensions& d, const std::vector<std::pair<int, int>>& pairs,
+    const LandmarkTargets& t, const FitOptions& o, const PostureParams& bent) {
+  ASSERT_GT(o.elbow_ring_min_bend_rad, 0.3);
+  PostureParams straighter = bent;
+  straighter[kDofLElbow] = -0.3;
+  const FitOptions paper = LandmarkFitOptions();
+  EXPECT_EQ(FitResiduals(d, pairs, t, o, straighter, bent),
+            FitResiduals(d, pairs, t, paper, straighter, bent));
+  EXPECT_NE(FitResiduals(d, pairs, t, o, bent, bent),
+            FitResiduals(d, pairs, t, paper, bent, bent));
+}
+
 // How far `joint` of `q`'s pose lies from `want`'s.
 double JointMoved(const BodyDimensions& d, const PostureParams& q, const ModelPose& want,
                   int joint) {
@@ -876,13 +892,7 @@ TEST(Fit, ElbowRingOnTheArmNeitherDragsTheElbowNorLosesItsSwing) {
   // start posture keeps the paper's pull (the residuals are the landmark
   // fit's), one bent more does not.
   o.elbow_ring_min_bend_rad = 0.5;
-  PostureParams straighter = truth;
-  straighter[kDofLElbow] = -0.3;
-  const FitOptions paper = LandmarkFitOptions();
-  EXPECT_EQ(FitResiduals(d, pairs, t, o, straighter, truth),
-            FitResiduals(d, pairs, t, paper, straighter, truth));
-  EXPECT_NE(FitResiduals(d, pairs, t, o, truth, truth),
-            FitResiduals(d, pairs, t, paper, truth, truth));
+  ExpectOnlyTheBentElbowLeavesThePapersResiduals(d, pairs, t, o, truth);
 }
 
 // FitOptions::bent_elbow_ring_weight: the bent left elbow's ring 10 cm up
@@ -929,12 +939,7 @@ TEST(Fit, ABentElbowsRingPullsLessAndTurnsTheTrunkLess) {
   const Eigen::Vector3d off = want.joints[kJLElbow] - t.position[ring];
   for (int c = 0; c < 3; ++c)
     EXPECT_NEAR(r[3 * ring + c], light.bent_elbow_ring_weight * off[c], 1e-12) << c;
-  PostureParams straighter = truth;
-  straighter[kDofLElbow] = -0.3;
-  EXPECT_EQ(FitResiduals(d, pairs, t, light, straighter, truth),
-            FitResiduals(d, pairs, t, paper, straighter, truth));
-  EXPECT_NE(FitResiduals(d, pairs, t, light, truth, truth),
-            FitResiduals(d, pairs, t, paper, truth, truth));
+  ExpectOnlyTheBentElbowLeavesThePapersResiduals(d, pairs, t, light, truth);
 }
 
 // FitOptions::head_on_sphere: the head's extremum on the face, 8 cm in front
