@@ -368,7 +368,10 @@ TEST(Mvs, IssueFiguresOnHandOnHip) { ExpectIssueFigures("hand_on_hip"); }
 // on 58 seeds and worse on 14 (37.9 -> 36.8 mm), and seed 1 is one of those.
 // Since posture.fit.head_on_sphere and the Head joint at the head's centre
 // (skeleton/model.h): seed 1 35.31 -> 36.33 mm, seeds 1-6 35.61 -> 35.01 mm,
-// seeds 1-72 better on 62, worse on 10 (34.7 -> 33.8 mm).
+// seeds 1-72 better on 62, worse on 10 (34.7 -> 33.8 mm). Since
+// posture.fit.toe_angle_deg (skeleton/fit.h): seed 1 28.51 -> 29.21 mm,
+// seeds 1-6 28.55 -> 27.98 mm, seeds 1-72 better on 63, worse on 9 (27.8 ->
+// 26.8 mm).
 TEST(Mvs, IssueFiguresOnArmsCross) { ExpectIssueFigures("arms_cross", 6); }
 
 // The scenario's 3 s sequence run with the previous blob's labels from

@@ -38,22 +38,27 @@ TEST(Pipeline, TPoseWithinTheIssuesErrorBounds) {
   // 0.07 m against the true joint centres (paper: 0.149 m on its T-pose).
   EXPECT_LE(Figure(summary, "error_vicon_m", "median"), 0.10);
   EXPECT_LE(Figure(summary, "error_truth_m", "median"), 0.07);
-  // The Head joint is the head's centre (posture.proportions.
-  // head_centre_below_top): within 2.2 cm of the truth's (median). At the
-  // head capsule's axis end, one head radius below the crown, it was 2.6 cm
-  // on this sequence.
+  // Truth medians of single joints. The Head joint is the head's centre
+  // (posture.proportions.head_centre_below_top): within 2.2 cm of the
+  // truth's. At the head capsule's axis end, one head radius below the
+  // crown, it was 2.6 cm on this sequence. The feet's extrema pull the top
+  // front of the toe spheres (posture.fit.toe_angle_deg): the Foot joints
+  // within 5 cm (4.1 and 4.3 cm measured), where pulled onto the toe tips
+  // (toe_angle_deg=0) they were 5.8 and 5.9 cm off.
   {
+    const std::map<std::string, double> bound{
+        {"Head", 0.022}, {"LFoot", 0.05}, {"RFoot", 0.05}};
     const auto joints = ReadCsv(out / "joints.csv");
     ASSERT_GT(joints.size(), 1u);
     const int name = Column(joints[0], "joint"),
               med = Column(joints[0], "truth_median_m");
-    int found = 0;
+    std::set<std::string> found;
     for (size_t r = 1; r < joints.size(); ++r)
-      if (joints[r][name] == "Head") {
-        EXPECT_LT(std::stod(joints[r][med]), 0.022);
-        ++found;
+      if (const auto b = bound.find(joints[r][name]); b != bound.end()) {
+        EXPECT_LT(std::stod(joints[r][med]), b->second) << b->first;
+        EXPECT_TRUE(found.insert(b->first).second) << b->first << " twice";
       }
-    EXPECT_EQ(found, 1);
+    EXPECT_EQ(found.size(), bound.size());
   }
   // Every frame set yields a posture or a counted outcome.
   const auto frames = ReadCsv(out / "frames.csv");

@@ -341,6 +341,14 @@ TEST(Fit, AutomaticDerivativesMatchNumericOnes) {
   FitOptions sphere = LandmarkFitOptions();
   sphere.head_on_sphere = true;
   ExpectJacobiansMatch(internal::PostureCost(d, {}, face, sphere, start), SomePosture());
+  // The feet's extrema on their toe spheres (FitOptions::toe_angle_deg),
+  // off the spheres.
+  LandmarkTargets toes = t;
+  toes.position[kLmLFoot] += Eigen::Vector3d(-0.03, 0.01, 0.04);
+  toes.position[kLmRFoot] += Eigen::Vector3d(0.02, -0.02, 0.05);
+  FitOptions top = LandmarkFitOptions();
+  top.toe_angle_deg = 45;
+  ExpectJacobiansMatch(internal::PostureCost(d, {}, toes, top, start), SomePosture());
 }
 
 
@@ -985,6 +993,62 @@ TEST(Fit, AHeadExtremumOnTheFaceDoesNotTiltTheHeadOnItsSphere) {
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(rf[c], 0.0, 1e-9) << c;
 }
 
+// FitOptions::toe_angle_deg: each foot's extremum on its toe sphere, at the
+// option's angle from the foot's axis toward the foot's top (the top front
+// of the toes, where the visible foot ends when the sole is hidden against
+// the floor), every other landmark exact. Pulled onto the toe tip it lifts
+// the foot's front and drags the Foot joints off (measured at the default
+// 45 degrees: 2.1 and 2.2 cm; at 90: 3.8 cm); onto its own point of the toe sphere
+// it is where that point is, and the feet and ankles stay within 5 mm
+// (measured: at most 1.7 mm). At 0 the residuals are the paper's.
+TEST(Fit, AToeExtremumOnTopOfTheToesDoesNotLiftTheFoot) {
+  const BodyDimensions d = Dims();
+  const PostureParams truth = SomePosture();
+  const ModelPose want = ForwardKinematics(d, truth);
+  const auto pairs = IntersectionPairs(d, RestPosture({0, 0, 1}, 0));
+  ASSERT_EQ(LandmarkFitOptions().toe_angle_deg, 0.0);
+  for (double angle : {FitOptions().toe_angle_deg, 90.0}) {
+    SCOPED_TRACE(angle);
+    ASSERT_GT(angle, 0.0);
+    LandmarkTargets t = ExactTargets(d, truth);
+    const double a = angle * M_PI / 180;
+    for (int side = 0; side < 2; ++side) {
+      const int ft = side ? kRFoot : kLFoot;
+      const Capsule& foot = want.capsules[ft - 1];
+      const Eigen::Vector3d knee = want.capsules[ft - 2].a;
+      const Eigen::Vector3d along = (foot.b - foot.a).normalized();
+      Eigen::Vector3d up = knee - foot.a;
+      up = (up - up.dot(along) * along).normalized();
+      ASSERT_GT(up.z(), 0.5) << "the foot's top faces up in this posture";
+      t.position[kLmLFoot + side] =
+          foot.b + d.radius[ft] * (std::cos(a) * along + std::sin(a) * up);
+    }
+    FitOptions o = LandmarkFitOptions();
+    const PostureParams tip = FitFrom(d, pairs, t, o, truth);
+    for (int j : {kJLFoot, kJRFoot})
+      EXPECT_GT(JointMoved(d, tip, want, j), 0.015)
+          << JointName(j) << ": the tip pulled up";
+    o.toe_angle_deg = angle;
+    const PostureParams top = FitFrom(d, pairs, t, o, truth);
+    for (int j : {kJLFoot, kJRFoot, kJLAnkle, kJRAnkle})
+      EXPECT_LT(JointMoved(d, top, want, j), 0.005) << JointName(j);
+    for (int j : {kJHead, kJLHand, kJRHand, kJPelvis})
+      EXPECT_LT(JointMoved(d, top, want, j), 0.01) << JointName(j);
+    // The residuals: zero on the sphere's point; the paper's at angle 0,
+    // whatever the targets.
+    const std::vector<double> rt = FitResiduals(d, pairs, t, o, truth, truth);
+    for (int c = 0; c < 6; ++c) EXPECT_NEAR(rt[3 * kLmLFoot + c], 0.0, 1e-9) << c;
+    const std::vector<double> rp =
+        FitResiduals(d, pairs, t, LandmarkFitOptions(), truth, truth);
+    for (int side = 0; side < 2; ++side)
+      for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(rp[3 * (kLmLFoot + side) + c],
+                    want.landmarks[kLmLFoot + side][c] - t.position[kLmLFoot + side][c],
+                    1e-9)
+            << side << " " << c;
+  }
+}
+
 // LandmarkTargets::hand_on_axis: a hand's extremum 0.4 of the way from the
 // wrist (the fingers joined to a part they rest on), its arm's rings gated.
 // Pulled onto the tip it drags the hand back; pulled onto the hand's axis the
@@ -1104,6 +1168,9 @@ TEST(Fit, SummaryStartsPessimisticAndBadOptionsThrow) {
       {"trunk_half_flat_m", [](FitOptions* o) { o->trunk_half_flat_m = -0.01; }},
       {"elbow_ring_along_share", [](FitOptions* o) { o->elbow_ring_along_share = 1.5; }},
       {"bent_elbow_ring_weight", [](FitOptions* o) { o->bent_elbow_ring_weight = -0.1; }},
+      {"toe_angle_deg", [](FitOptions* o) { o->toe_angle_deg = -1; }},
+      {"toe_angle_deg", [](FitOptions* o) { o->toe_angle_deg = 91; }},
+      {"toe_angle_deg", [](FitOptions* o) { o->toe_angle_deg = std::nan(""); }},
       {"elbow_ring_min_bend_rad", [](FitOptions* o) { o->elbow_ring_min_bend_rad = -1; }},
       {"trunk_half_flat_m", [](FitOptions* o) { o->trunk_half_flat_m = 0.3; }},
       {"landmark_loss_m", [](FitOptions* o) { o->landmark_loss_m = -0.1; }},

@@ -18,6 +18,7 @@ FitOptions LandmarkFitOptions() {
   o.intersection_between_arms = true;
   o.bent_elbow_ring_weight = 1;
   o.head_on_sphere = false;
+  o.toe_angle_deg = 0;
   o.wrist_straight_weight = 0;
   o.surface_weight = 0;
   o.surface_rule = "axis";
@@ -48,6 +49,8 @@ bool FitOptions::Check(std::string* why) const {
   MKPOSE_CHECK_OPTION(elbow_ring_along_share >= 0 && elbow_ring_along_share <= 1,
                       elbow_ring_along_share, "in [0, 1]");
   MKPOSE_CHECK_OPTION_GE(bent_elbow_ring_weight, 0.0);
+  MKPOSE_CHECK_OPTION(toe_angle_deg >= 0 && toe_angle_deg <= 90, toe_angle_deg,
+                      "in [0, 90]");
   MKPOSE_CHECK_OPTION(elbow_ring_min_bend_rad >= 0 && elbow_ring_min_bend_rad < M_PI,
                       elbow_ring_min_bend_rad, "in [0, pi) rad");
   MKPOSE_CHECK_OPTION_GE(wrist_straight_weight, 0.0);
@@ -101,6 +104,9 @@ void FitOptions::Register(OptionRegistry* r, const std::string& p) {
   r->Add(p + "head_on_sphere", &head_on_sphere,
          "beyond eq. (1): the head's extremum pulls the nearest point of the head's "
          "sphere, not its top (false = paper)");
+  r->Add(p + "toe_angle_deg", &toe_angle_deg,
+         "beyond eq. (1): a foot's extremum pulls the point of the toe sphere this angle "
+         "from the foot's axis toward its top, degrees (0 = paper, the toe tip)");
   r->Add(p + "wrist_straight_weight", &wrist_straight_weight,
          "beyond eq. (1): pull of each wrist toward straight (0 = paper)");
   r->Add(p + "wrist_straight_without_ring_only", &wrist_straight_without_ring_only,

@@ -215,6 +215,20 @@ struct FitOptions {
   // (6 / 0), and on wave, turn, tool and two_workers; the neck 0.3 mm worse,
   // the feet 0.1 mm worse; the edge figures within chance. false = paper.
   bool head_on_sphere = true;
+  // Beyond eq. (1): a foot's extremum pulls the point of the foot capsule's
+  // toe sphere (its axis end, its radius) this angle from the foot's axis
+  // toward the foot's top (at right angles to the foot, toward the shank),
+  // instead of the toe tip. The sole is hidden against the floor and the
+  // floor's band is background, so the visible foot ends at the top front of
+  // the toes: the extremum lies 5-8 cm above the floor where the model's
+  // toe tip is 1.7 cm (synthetic tpose seed 1, frame set 40), and pulled
+  // onto the tip it lifts the foot's front (the Foot joint 3.6-5.4 cm above
+  // the truth's). 90 puts the foot lowest but pulls the ankle forward (the
+  // extremum is ahead of the sphere's top). Against 0 (README, "The toe's
+  // extremum on the toe sphere"): the feet 17 mm better on every seed of
+  // arms_cross, hand_on_hip and tpose, the hips and pelvis 0.1-0.3 mm
+  // worse; 60 and 90 in docs/EXPERIMENTS.md. 0 = paper (the toe tip).
+  double toe_angle_deg = 45;
   // Elbows and knees bend one way only (with 0.15 rad of hyperextension).
   bool joint_limits = false;
   // Length-scale fit (initialisation): the prior pulling each scale to 1,

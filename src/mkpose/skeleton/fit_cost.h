@@ -155,6 +155,27 @@ struct PostureCost {
         const T n = sqrt(d.squaredNorm() + T(1e-12));
         const T s = T(dims.radius[kHead]) / n;
         for (int e = 0; e < 3; ++e) r[e] = T(w) * (c[e] + s * d[e] - pt[e]);
+      } else if ((l == kLmLFoot || l == kLmRFoot) && options.toe_angle_deg > 0) {
+        // FitOptions::toe_angle_deg: from the point of the foot's toe sphere
+        // (its centre the foot capsule's axis end, radius the capsule's) that
+        // angle from the foot's axis toward its top (at right angles to the
+        // foot, on the shank's side).
+        const int ft = l == kLmLFoot ? kLFoot : kRFoot;
+        const V3<T>& ankle = pose.a[ft - 1];
+        const V3<T>& centre = pose.b[ft - 1];
+        const V3<T>& knee = pose.a[ft - 2];
+        using std::sqrt;
+        V3<T> along = centre - ankle;
+        along /= sqrt(along.squaredNorm() + T(1e-24));
+        V3<T> up = knee - ankle;
+        up -= up.dot(along) * along;
+        up /= sqrt(up.squaredNorm() + T(1e-24));
+        const double angle = options.toe_angle_deg * M_PI / 180;
+        const double ca = dims.radius[ft] * std::cos(angle),
+                     sa = dims.radius[ft] * std::sin(angle);
+        for (int c = 0; c < 3; ++c)
+          r[c] = T(w) * (centre[c] + T(ca) * along[c] + T(sa) * up[c] -
+                         T(targets.position[l][c]));
       } else {
         for (int c = 0; c < 3; ++c)
           r[c] = T(w) * (pose.landmarks[l][c] - T(targets.position[l][c]));
