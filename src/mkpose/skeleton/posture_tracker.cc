@@ -113,6 +113,8 @@ const char* PostureStatusName(PostureStatus s) {
   return "?";
 }
 
+PostureTracker::PostureTracker() : PostureTracker(PostureTrackerOptions()) {}
+
 PostureTracker::PostureTracker(const PostureTrackerOptions& options) : options_(options) {
   std::string why;
   if (!options_.Check(&why)) throw OptionError("posture: " + why);

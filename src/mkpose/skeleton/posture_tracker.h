@@ -169,8 +169,11 @@ struct PostureEstimate {
 
 class PostureTracker {
  public:
+  // The default options (out of line: GCC 12 warns -Wmaybe-uninitialized on
+  // the options' strings when a caller's `= {}` temporary is inlined).
+  PostureTracker();
   // Throws OptionError when the options fail Check().
-  explicit PostureTracker(const PostureTrackerOptions& options = {});
+  explicit PostureTracker(const PostureTrackerOptions& options);
   // `graph` spans exactly `blob_points` (naive or refined). `labels` (optional,
   // one per point, LabelOf() values, the blob's own subject 0): the MVS labels
   // of the blob, which FitOptions::surface_labels lets choose the capsule each
