@@ -68,6 +68,14 @@ struct PostureCost {
       elbow_on_arm[arm] = bent && options.elbow_ring_along_share < 1;
       elbow_weight[arm] = bent ? options.bent_elbow_ring_weight : 1.0;
     }
+    // FitOptions::toe_angle_deg's point, per foot: along the foot's axis and
+    // toward its top from the toe sphere's centre (m).
+    const double toe_angle = options.toe_angle_deg * M_PI / 180;
+    for (int side = 0; side < 2; ++side) {
+      const double r = dims.radius[side ? kRFoot : kLFoot];
+      toe_along_m[side] = r * std::cos(toe_angle);
+      toe_up_m[side] = r * std::sin(toe_angle);
+    }
     if (options.surface_weight > 0 && blob != nullptr && !blob->empty()) {
       const size_t n = blob->size();
       const size_t m = std::min<size_t>(n, static_cast<size_t>(options.surface_samples));
@@ -170,12 +178,9 @@ struct PostureCost {
         V3<T> up = knee - ankle;
         up -= up.dot(along) * along;
         up /= sqrt(up.squaredNorm() + T(1e-24));
-        const double angle = options.toe_angle_deg * M_PI / 180;
-        const double ca = dims.radius[ft] * std::cos(angle),
-                     sa = dims.radius[ft] * std::sin(angle);
+        const T ca(toe_along_m[l - kLmLFoot]), sa(toe_up_m[l - kLmLFoot]);
         for (int c = 0; c < 3; ++c)
-          r[c] = T(w) * (centre[c] + T(ca) * along[c] + T(sa) * up[c] -
-                         T(targets.position[l][c]));
+          r[c] = T(w) * (centre[c] + ca * along[c] + sa * up[c] - T(targets.position[l][c]));
       } else {
         for (int c = 0; c < 3; ++c)
           r[c] = T(w) * (pose.landmarks[l][c] - T(targets.position[l][c]));
@@ -351,6 +356,7 @@ struct PostureCost {
   std::vector<int> active;
   std::array<bool, 2> elbow_on_arm{};    // left, right: the ring pulls the arm
   std::array<double, 2> elbow_weight{1, 1};  // left, right: bent_elbow_ring_weight or 1
+  std::array<double, 2> toe_along_m{}, toe_up_m{};  // left, right: toe_angle_deg's point
   std::vector<Eigen::Vector3d> surface;  // the surface term's blob samples
   std::vector<int> surface_capsule;      // per sample: its label's capsule, or -1
   // Off: every pair's distance in Jets (the reference the tests compare with).
