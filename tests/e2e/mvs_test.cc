@@ -10,6 +10,7 @@
 #include <set>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "mkpose/eval/compare.h"
 #include "mkpose/eval/json.h"
@@ -331,6 +332,36 @@ void ExpectIssueFigures(const std::string& scenario, int seeds = 1) {
 // invalid edges kept (mean 8.0%; this seed 5.0%), valid >= 96.6%; with
 // "between" it was 11-42% (mean 20.7%, 9 seeds above 20%).
 TEST(Mvs, IssueFiguresOnHandOnHip) { ExpectIssueFigures("hand_on_hip"); }
+
+// The README's hand_on_hip sequence (4 s, seed 1: the left hand on the hip
+// from about frame set 52 to the end). With the paper's shape model
+// (mvs.label.hand_tip_extension_m=0) the resting hand's labels crept up the
+// forearm through the hold (their centroid 7.1 cm from the truth hand's over
+// frame sets 60-89, 9.1 cm over 90-119), the fit followed them, and the
+// refined graph kept 27.4% of the naive graph's invalid edges. With the
+// default (0.02 m) 4.2 and 4.9 cm, and 11.3% kept.
+TEST(Mvs, TheRestingHandsLabelsDoNotCreepUpTheArm) {
+  const TemporarySequence sequence("hand_on_hip", 4.0, 1);
+  const fs::path run = RunPipeline(sequence.path(), "hand_on_hip_4s");
+  const Json summary = ReadJsonFile(run / "summary.json");
+  const Json& g = summary["graph"];
+  ASSERT_TRUE(g.is_object());
+  EXPECT_LE(g["invalid_kept_pct"].AsNumber(), 20.0);
+  EXPECT_GE(g["valid_kept_pct"].AsNumber(), 95.0);
+  const auto rows = ReadCsv(run / "segments.csv");
+  const int frame = Column(rows[0], "frame_set"), segment = Column(rows[0], "segment"),
+            offset = Column(rows[0], "offset_m");
+  ASSERT_GE(offset, 0);
+  std::vector<double> late;  // the last second of the hold
+  for (size_t r = 1; r < rows.size(); ++r)
+    if (rows[r][segment] == "LHand" && std::stoi(rows[r][frame]) >= 90 &&
+        std::isfinite(std::stod(rows[r][offset])))
+      late.push_back(std::stod(rows[r][offset]));
+  ASSERT_GE(late.size(), 25u);
+  std::nth_element(late.begin(), late.begin() + late.size() / 2, late.end());
+  EXPECT_LT(late[late.size() / 2], 0.07)
+      << "the resting hand's labels, m from the truth hand";
+}
 
 // Met on this seed (10.5% of the invalid edges kept, 96.9% of the valid ones)
 // since the surface fit and the wrist pull became the defaults

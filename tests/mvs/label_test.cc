@@ -215,6 +215,56 @@ TEST(LabelPreviousPoints, AHandTakesBackACarriedArmLabelFarFromItsLimb) {
   EXPECT_NE(why.find("hand_keep_margin_m"), std::string::npos) << why;
 }
 
+// hand_tip_extension_m: a left hand (wrist at x = 0, axis end at x = 0.1,
+// radius 0.04 m: the fingertip at 0.14) pointing down onto a pelvis-like
+// capsule, its fingertips resting on it; and a left foot, which is not changed.
+TEST(LengthenHands, OnlyTheHandsFingertipEndGrows) {
+  SubjectCapsules s;
+  s.capsules.push_back(Capsule({0, 0, 1.2}, {0.1, 0, 1.2}, 0.04, kLHand));
+  s.capsules.push_back(Capsule({0, 0.2, 1.2}, {0, 0.2, 1.1}, 0.04, kRHand));
+  s.capsules.push_back(Capsule({0, 0.4, 0.05}, {0.1, 0.4, 0.05}, 0.04, kLFoot));
+  s.capsules.push_back(Capsule({0.3, 0, 1.2}, {0.3, 0, 1.2}, 0.04, kLHand));  // no length
+  std::vector<SubjectCapsules> posture = {s};
+  LengthenHands(0.02, &posture);
+  const std::vector<Capsule>& c = posture[0].capsules;
+  EXPECT_TRUE(c[0].a.isApprox(Eigen::Vector3d(0, 0, 1.2))) << c[0].a.transpose();
+  EXPECT_TRUE(c[0].b.isApprox(Eigen::Vector3d(0.12, 0, 1.2))) << c[0].b.transpose();
+  EXPECT_TRUE(c[1].b.isApprox(Eigen::Vector3d(0, 0.2, 1.08))) << c[1].b.transpose();
+  EXPECT_EQ(c[1].radius, 0.04);
+  EXPECT_TRUE(c[2].b.isApprox(Eigen::Vector3d(0.1, 0.4, 0.05)));  // the foot: unchanged
+  EXPECT_TRUE(c[3].b.isApprox(Eigen::Vector3d(0.3, 0, 1.2)));     // nowhere to grow
+  LengthenHands(0, &posture);                                     // 0: nothing changes
+  EXPECT_TRUE(posture[0].capsules[0].b.isApprox(Eigen::Vector3d(0.12, 0, 1.2)));
+}
+
+// What hand_tip_extension_m is for: a fingertip point 1.5 cm past the hand
+// capsule's end cap, near the pelvis it rests on. The paper's shape model
+// leaves it unlabelled (the vote then gives it the label of whatever
+// labelled part is nearest, across the contact); the lengthened hand labels it
+// as the hand. Only the axis grows: a point 1 cm off the hand's side is still
+// in no capsule.
+TEST(LengthenHands, TheLengthenedHandLabelsItsFingertips) {
+  SubjectCapsules s;
+  s.capsules.push_back(Capsule({0, 0, 1.2}, {0.1, 0, 1.2}, 0.04, kLHand));
+  s.capsules.push_back(Capsule({0.3, -0.2, 0.9}, {0.3, 0.2, 0.9}, 0.15, kPelvis));
+  const std::vector<Eigen::Vector3f> tips = {{0.155f, 0.0f, 1.2f}, {0.0f, 0.0f, 1.25f}};
+  LabelOptions options = Literal();
+  ASSERT_EQ(options.hand_tip_extension_m, 0.02);  // the default
+  std::vector<SubjectCapsules> paper = {s}, lengthened = {s};
+  LengthenHands(options.hand_tip_extension_m, &lengthened);
+  // 0.155 m: 1.5 cm past the paper's fingertip (0.14), inside the lengthened one
+  // (0.16); the second point, 1 cm past the hand's side, in neither.
+  EXPECT_EQ(LabelPreviousPoints(tips, paper, options), (std::vector<int>{0, 0}));
+  EXPECT_EQ(LabelPreviousPoints(tips, lengthened, options),
+            (std::vector<int>{kLHand, 0}));
+  std::string why;
+  for (double bad : {-0.01, 0.11, std::numeric_limits<double>::quiet_NaN()}) {
+    options.hand_tip_extension_m = bad;
+    EXPECT_FALSE(options.Check(&why)) << bad;
+    EXPECT_NE(why.find("hand_tip_extension_m"), std::string::npos) << why;
+  }
+}
+
 TEST(LabelPreviousPoints, PreviousVotesMustMatchThePoints) {
   const std::vector<Eigen::Vector3f> points = {{0.0f, 0.0f, 1.3f}};
   EXPECT_THROW(LabelPreviousPoints(points, TwoSegments(), Literal(), nullptr, {1, 2}),

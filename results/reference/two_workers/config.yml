@@ -165,6 +165,7 @@ options:
   mvs.label.previous_votes: fill_and_keep
   mvs.label.previous_source: posture
   mvs.label.hand_keep_margin_m: 0.02
+  mvs.label.hand_tip_extension_m: 0.02
   mvs.label.skeleton_offset_m: 0
   mvs.label.skeleton_jitter_m: 0
   mvs.label.skeleton_noise_seed: 1

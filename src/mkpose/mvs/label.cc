@@ -76,6 +76,10 @@ void LabelOptions::Register(OptionRegistry* r, const std::string& prefix) {
          "fill_and_keep: a carried upper-arm, forearm or hand label inside a hand's "
          "capsule is kept only within this distance of its own segment's capsule (m; "
          "negative: always kept)");
+  r->Add(prefix + ".hand_tip_extension_m", &hand_tip_extension_m,
+         "the hands' capsules lengthened past the fingertip by this much in the "
+         "previous posture's shape model the MVS labels and votes with (m, 0 to 0.1; "
+         "0: the paper's shape model)");
   r->Add(prefix + ".skeleton_offset_m", &skeleton_offset_m,
          "previous_source = truth_skeleton only: each truth joint displaced by one fixed "
          "random offset for the whole run, sigma per axis (m; 0: none)");
@@ -113,6 +117,8 @@ bool LabelOptions::Check(std::string* why) const {
                       "all or confident");
   MKPOSE_CHECK_OPTION(std::isfinite(hand_keep_margin_m), hand_keep_margin_m,
                       "a finite distance (negative: always keep)");
+  MKPOSE_CHECK_OPTION(hand_tip_extension_m >= 0 && hand_tip_extension_m <= 0.1,
+                      hand_tip_extension_m, "between 0 and 0.1 m");
   MKPOSE_CHECK_OPTION_GE(skeleton_offset_m, 0.0);
   MKPOSE_CHECK_OPTION_GE(skeleton_jitter_m, 0.0);
   // They displace the truth skeleton's joints; there is nothing else to displace.
@@ -224,6 +230,15 @@ std::vector<int> LabelPreviousPoints(const std::vector<Eigen::Vector3f>& points,
   s.unlabelled = s.points - s.labelled - s.filled;
   if (stats != nullptr) *stats = s;
   return labels;
+}
+
+void LengthenHands(double extension_m, std::vector<SubjectCapsules>* posture) {
+  if (extension_m == 0) return;
+  for (SubjectCapsules& subject : *posture)
+    for (Capsule& c : subject.capsules) {
+      const double length = (c.b - c.a).norm();
+      if (IsHand(c.segment) && length > 0) c.b += (c.b - c.a) * (extension_m / length);
+    }
 }
 
 std::array<Eigen::Vector3d, kNumJoints> PerturbSkeleton(

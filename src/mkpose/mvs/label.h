@@ -126,6 +126,21 @@ struct LabelOptions {
   // 55.4-73.3% (arms_cross), every sequence lower; valid edges kept >= 98.3%;
   // extremity medians within 0.5 mm of "all" and below the naive graph's.
   std::string carried_votes = "confident";
+  // mkpose's addition to sec. 2.1: each hand's capsule is lengthened past its
+  // fingertip end by this much (m) in the shape model the MVS puts on the
+  // previous posture (the labelling above and the vote's closest-segment
+  // fallback; the fit's own capsules are not changed). Why: a hand resting on
+  // the body is a ratchet. Its extremum is the farthest point labelled as the
+  // hand, the fit puts the model's fingertip there, and the next labelling
+  // gives the hand only what the model's capsule contains, while the fingertips
+  // beyond it, against the pelvis or the other arm, take the touched part's
+  // label and stay with it (fill_and_keep). So the hand's labels, its
+  // extremum and the fitted hand can only recede up the arm, never come back:
+  // on synthetic hand_on_hip (4 s, seed 1) the hand's labels crept 3 -> 10 cm
+  // up the forearm through the hold. A few centimetres past the tip let the
+  // labels follow the hand's surface where it goes on, and they end where the
+  // hand ends. 0: the paper's shape model.
+  double hand_tip_extension_m = 0.02;
   void Register(OptionRegistry* registry, const std::string& prefix);
   bool Check(std::string* why) const;
 };
@@ -164,6 +179,12 @@ std::vector<int> LabelPreviousPoints(const std::vector<Eigen::Vector3f>& points,
                                      const LabelOptions& options,
                                      LabelStats* stats = nullptr,
                                      const std::vector<int>& previous_votes = {});
+
+// LabelOptions::hand_tip_extension_m: each hand capsule (LHand, RHand) of
+// `posture` has its axis lengthened by `extension_m` past its fingertip end
+// (Capsule::b; the wrist is a), in place. Nothing else changes; nothing at 0
+// or for a capsule of zero length.
+void LengthenHands(double extension_m, std::vector<SubjectCapsules>* posture);
 
 // LabelOptions::previous_source = truth_at_contacts (`at_contacts`) or
 // truth_outside_contacts: `labels` with each point's truth label where

@@ -549,6 +549,7 @@ void FrameProcessor::Impl::ProcessBlobs(const Cloud& down, const Clusters& clust
               trackers.at(part.track).dimensions().radius);
           posture[0].capsules.assign(on_truth.begin(), on_truth.end());
         }
+        LengthenHands(o.mvs.label.hand_tip_extension_m, &posture);
         if (options.mvs_needs_truth_labels() && prev.truth.size() != prev.points.size())
           throw OptionError("mvs.label.previous_source = " + source + ": frame set " +
                             std::to_string(set->index) +
