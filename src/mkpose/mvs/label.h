@@ -139,7 +139,13 @@ struct LabelOptions {
   // on synthetic hand_on_hip (4 s, seed 1) the hand's labels crept 3 -> 10 cm
   // up the forearm through the hold. A few centimetres past the tip let the
   // labels follow the hand's surface where it goes on, and they end where the
-  // hand ends. 0: the paper's shape model.
+  // hand ends. 0: the paper's shape model. Applied to whatever capsules
+  // previous_source gives (truth_skeleton's too). Synthetic, 3 s, against 0:
+  // invalid edges kept on arms_cross (seeds 1-72) 11.1% -> 10.4%, seeds above
+  // 20% 3 -> 0 (seeds 73-144: 1 -> 0), hand_on_hip (1-24) 8.8% -> 8.0%; that
+  // 4 s sequence 27.4% -> 11.3%; the joints within chance, the resting hand
+  // of 4 s hand_on_hip seeds leaning worse (README, "The hands' capsules a
+  // little longer for the labels"); no change without a contact.
   double hand_tip_extension_m = 0.02;
   void Register(OptionRegistry* registry, const std::string& prefix);
   bool Check(std::string* why) const;
