@@ -143,9 +143,10 @@ struct LabelOptions {
   // previous_source gives (truth_skeleton's too). Synthetic, 3 s, against 0:
   // invalid edges kept on arms_cross (seeds 1-72) 11.1% -> 10.4%, seeds above
   // 20% 3 -> 0 (seeds 73-144: 1 -> 0), hand_on_hip (1-24) 8.8% -> 8.0%; that
-  // 4 s sequence 27.4% -> 11.3%; the joints within chance, the resting hand
-  // of 4 s hand_on_hip seeds leaning worse (README, "The hands' capsules a
-  // little longer for the labels"); no change without a contact.
+  // 4 s sequence 27.4% -> 11.3%; the joints within chance at 3 s, but on 4 s
+  // hand_on_hip seeds 14-37 the head's and the all-joint medians 0.2-0.3 mm
+  // worse (beyond chance; README, "The hands' capsules a little longer for
+  // the labels"); no change without a contact.
   double hand_tip_extension_m = 0.02;
   void Register(OptionRegistry* registry, const std::string& prefix);
   bool Check(std::string* why) const;
