@@ -120,6 +120,36 @@ TEST(LabelPreviousPoints, RelativeContestGoesToTheDeeperCapsule) {
   EXPECT_THROW(LabelPreviousPoints(points, TwoSegments(), options), OptionError);
 }
 
+TEST(LabelPreviousPoints, HipsRelativeContestOnlyAmongThePelvisAndTheThighs) {
+  // A thick segment (radius 0.15 m, along z) and a thinner one (radius 0.08
+  // m) beside it. The point is 0.072 m from the thin one's axis (0.9 of its
+  // radius) and 0.128 m from the thick one's (0.85 of its radius): the nearest
+  // axis is the thin segment's, the deeper capsule the thick one.
+  auto model = [](int thick, int thin) {
+    SubjectCapsules s;
+    s.capsules.push_back(Capsule({0, 0, 0.8}, {0, 0, 1.0}, 0.15, thick));
+    s.capsules.push_back(Capsule({0, 0.2, 0.5}, {0, 0.2, 0.9}, 0.08, thin));
+    return std::vector<SubjectCapsules>{s};
+  };
+  const std::vector<Eigen::Vector3f> points = {{0.0f, 0.128f, 0.85f}};
+  LabelOptions options = Literal();
+  EXPECT_EQ(LabelPreviousPoints(points, model(kPelvis, kLThigh), options)[0], kLThigh);
+  options.contested = "hips_relative";
+  EXPECT_EQ(LabelPreviousPoints(points, model(kPelvis, kLThigh), options)[0], kPelvis);
+  EXPECT_EQ(LabelPreviousPoints(points, model(kPelvis, kRThigh), options)[0], kPelvis);
+  EXPECT_EQ(LabelPreviousPoints(points, model(kLThigh, kRThigh), options)[0], kLThigh);
+  // Not both among them: the nearest axis, as "axis".
+  EXPECT_EQ(LabelPreviousPoints(points, model(kPelvis, kLHand), options)[0], kLHand);
+  EXPECT_EQ(LabelPreviousPoints(points, model(kTorso, kLThigh), options)[0], kLThigh);
+  // Deeper in the thin one (0.69 of its radius, 0.97 of the thick one's): the
+  // thin one keeps it.
+  const std::vector<Eigen::Vector3f> inner = {{0.0f, 0.145f, 0.85f}};
+  EXPECT_EQ(LabelPreviousPoints(inner, model(kPelvis, kLThigh), options)[0], kLThigh);
+  options.contested = "hip";
+  EXPECT_THROW(LabelPreviousPoints(points, model(kPelvis, kLThigh), options),
+               OptionError);
+}
+
 // LabelOptions::previous_votes: the labels the MVS gave the previous blob when
 // it was the current one.
 TEST(LabelPreviousPoints, PreviousVotesFillPointsOutsideEveryCapsule) {
@@ -462,6 +492,11 @@ TEST(LabelPreviousPoints, SkippingFarCapsulesChangesNoLabel) {
       posture[s].capsules.push_back(Capsule(a, b, 0.02 + 0.1 * (u(rng) + 0.5), k + 1));
     }
   }
+  // Subject 0's pelvis and thighs overlap as a body's do (hips_relative).
+  posture[0].capsules[kPelvis - 1] = Capsule({0, 0, 1.0}, {0, 0, 1.15}, 0.15, kPelvis);
+  posture[0].capsules[kLThigh - 1] = Capsule({0, 0.1, 1.0}, {0, 0.1, 0.6}, 0.08, kLThigh);
+  posture[0].capsules[kRThigh - 1] =
+      Capsule({0, -0.1, 1.0}, {0, -0.1, 0.6}, 0.08, kRThigh);
   std::vector<Eigen::Vector3f> points;
   for (int i = 0; i < 4000; ++i) points.emplace_back(u(rng), u(rng), 1 + u(rng));
   // Points on the surfaces: along a random direction from a random point of
@@ -476,9 +511,10 @@ TEST(LabelPreviousPoints, SkippingFarCapsulesChangesNoLabel) {
         points.push_back((on + d).cast<float>());
       }
   points.emplace_back(std::nanf(""), 0.0f, 1.0f);
+  int hip_switched = 0;  // points hips_relative gives another label than "axis"
   for (const double margin : {0.0, 0.01})
     for (const double scale : {1.0, 1.5})
-      for (const char* contested : {"axis", "relative"}) {
+      for (const char* contested : {"axis", "relative", "hips_relative"}) {
         LabelOptions o;
         o.capsule_margin_m = margin;
         o.capsule_scale = scale;
@@ -502,10 +538,37 @@ TEST(LabelPreviousPoints, SkippingFarCapsulesChangesNoLabel) {
                 best = label;
               }
             }
+          // hips_relative: the nearest axis a pelvis's or a thigh's, then the
+          // deepest of that subject's pelvis and thighs.
+          auto hip = [](int label) {
+            const int segment = SegmentOfLabel(label);
+            return segment == kPelvis || segment == kLThigh || segment == kRThigh;
+          };
+          if (o.contested == "hips_relative" && best != 0 && hip(best)) {
+            double least = std::numeric_limits<double>::infinity();
+            int deepest = 0;
+            for (const SubjectCapsules& s : posture)
+              for (const Capsule& c : s.capsules) {
+                const int label = LabelOf(s.subject, c.segment);
+                const double axis = PointSegmentDistance(p, c.a, c.b);
+                const double radius = (c.radius + margin) * scale;
+                if (SubjectOfLabel(label) != SubjectOfLabel(best) || !hip(label) ||
+                    !(axis <= radius))
+                  continue;
+                const double depth = radius > 0 ? axis / radius : axis;
+                if (depth < least || (depth == least && label < deepest)) {
+                  least = depth;
+                  deepest = label;
+                }
+              }
+            if (deepest != best) ++hip_switched;
+            best = deepest;
+          }
           ASSERT_EQ(labels[i], best) << "point " << i << ", margin " << margin
                                      << ", scale " << scale << ", " << contested;
         }
       }
+  EXPECT_GT(hip_switched, 10);
   // The surface points do test the bound's edge: many are inside by less than
   // a micrometre.
   int shallow = 0;

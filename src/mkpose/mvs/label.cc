@@ -56,8 +56,9 @@ void LabelOptions::Register(OptionRegistry* r, const std::string& prefix) {
          "and scale their radii by this factor (1: the shape model as it is)");
   r->Add(prefix + ".contested", &contested,
          "a point in several capsules: the nearest axis, or the least axis distance / "
-         "radius",
-         {"axis", "relative"});
+         "radius (relative), or that only among the pelvis and the thighs "
+         "(hips_relative)",
+         {"axis", "relative", "hips_relative"});
   r->Add(prefix + ".previous_votes", &previous_votes,
          "previous points' MVS labels: off (shape model only, sec. 2.1), fill (where "
          "no capsule contains a point), fill_and_keep (also where the capsule's segment "
@@ -101,8 +102,9 @@ void LabelOptions::Register(OptionRegistry* r, const std::string& prefix) {
 bool LabelOptions::Check(std::string* why) const {
   MKPOSE_CHECK_OPTION_GE(capsule_margin_m, 0.0);
   MKPOSE_CHECK_OPTION_GE(capsule_scale, 1.0);
-  MKPOSE_CHECK_OPTION(contested == "axis" || contested == "relative", contested,
-                      "axis or relative");
+  MKPOSE_CHECK_OPTION(
+      contested == "axis" || contested == "relative" || contested == "hips_relative",
+      contested, "axis, relative or hips_relative");
   MKPOSE_CHECK_OPTION(previous_votes == "off" || previous_votes == "fill" ||
                           previous_votes == "fill_and_keep",
                       previous_votes, "off, fill or fill_and_keep");
@@ -137,6 +139,10 @@ bool LabelOptions::Check(std::string* why) const {
 
 namespace {
 bool IsHand(int segment) { return segment == kLHand || segment == kRHand; }
+// LabelOptions::contested = hips_relative: the segments of its relative contest.
+bool HipSegment(int segment) {
+  return segment == kPelvis || segment == kLThigh || segment == kRThigh;
+}
 // The distance from p to the surface of the capsule labelled `label`
 // (negative inside); -inf when the posture has none (the label is kept).
 double SurfaceDistance(const Eigen::Vector3d& p,
@@ -165,6 +171,7 @@ std::vector<int> LabelPreviousPoints(const std::vector<Eigen::Vector3f>& points,
   s.points = static_cast<int>(points.size());
   std::vector<int> labels(points.size(), 0);
   const bool relative = options.contested == "relative";
+  const bool hips_relative = options.contested == "hips_relative";
   // A point farther than half the axis plus the radius from a capsule's
   // centre is outside it (axis distance >= centre distance - half axis), so
   // most capsules are passed over without the point-segment distance. The
@@ -205,6 +212,26 @@ std::vector<int> LabelPreviousPoints(const std::vector<Eigen::Vector3f>& points,
           best = label;
         }
       }
+    // hips_relative: where the nearest axis is the pelvis's or a thigh's, the
+    // one of that subject's pelvis and thighs that holds the point deepest
+    // (the least axis distance / radius; ties: the lower label) takes it.
+    if (hips_relative && best != 0 && HipSegment(SegmentOfLabel(best))) {
+      double least_depth = std::numeric_limits<double>::infinity();
+      size_t m = 0;
+      for (const SubjectCapsules& subject : posture)
+        for (const Capsule& c : subject.capsules) {
+          const double radius = reach[m++].radius;
+          if (subject.subject != SubjectOfLabel(best) || !HipSegment(c.segment)) continue;
+          const double axis = PointSegmentDistance(p, c.a, c.b);
+          if (!(axis <= radius)) continue;
+          const double depth = radius > 0 ? axis / radius : axis;
+          const int label = LabelOf(subject.subject, c.segment);
+          if (depth < least_depth || (depth == least_depth && label < best)) {
+            least_depth = depth;
+            best = label;
+          }
+        }
+    }
     labels[i] = best;
     if (inside > 0) ++s.labelled;
     if (inside > 1) ++s.contested;

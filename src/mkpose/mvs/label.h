@@ -40,7 +40,18 @@ struct LabelOptions {
   // "axis": among the capsules containing a point the one with the nearest axis
   // (sec. 2.1's "closest segment"); "relative": the least axis distance /
   // grown radius, so a thin hand capsule does not take the surface of the
-  // thick thigh it touches.
+  // thick thigh it touches. "hips_relative": the nearest axis, but where that
+  // is the pelvis's or a thigh's, the one of the subject's pelvis and thighs
+  // that holds the point deepest (the least axis distance / radius), so the
+  // thighs do not take the side of the fat pelvis capsule where a hand rests.
+  // Against "axis" (synthetic, mkpose run --threads 1, invalid edges kept,
+  // means, seeds fewer / more): hand_on_hip 3 s (seeds 1-48) 7.43% -> 6.98%
+  // (21 / 16; seed 3 20.8% -> 3.4%), 4 s (1-37) 9.97% -> 9.54% (21 / 11; two
+  // seeds above 20% either way), arms_cross 3 s (1-48) 10.23% -> 10.25%; the
+  // resting arm's elbow worse at 3 s (16 / 25), better at 4 s (21 / 12); no
+  // contact (tpose, wave, turn, tool, two_workers): all-joint medians within
+  // 0.2 mm. Within chance on the seeds it was not tried on first
+  // (docs/EXPERIMENTS.md, "The pelvis and the thighs by depth"), so off.
   std::string contested = "axis";
   // The previous blob is the blob the MVS labelled one frame set earlier, so
   // each of its points also has the label the vote gave it then (sec. 2.1 is
