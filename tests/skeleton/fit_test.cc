@@ -977,6 +977,8 @@ TEST(Fit, AHeadExtremumOnTheFaceDoesNotTiltTheHeadOnItsSphere) {
   const PostureParams top = FitFrom(d, pairs, t, o, truth);
   EXPECT_GT(JointMoved(d, top, want, kJHead), 0.03) << "the top pulled to the face";
   o.head_on_sphere = true;
+  o.head_sphere_at_centre =
+      false;  // the capsule's top sphere (the next test: about the centre)
   const PostureParams sphere = FitFrom(d, pairs, t, o, truth);
   EXPECT_LT(JointMoved(d, sphere, want, kJHead), 0.01);
   for (int j : {kJNeck, kJLHand, kJRHand, kJLFoot, kJRFoot})
@@ -991,6 +993,61 @@ TEST(Fit, AHeadExtremumOnTheFaceDoesNotTiltTheHeadOnItsSphere) {
   for (size_t k = 0; k < rp.size(); ++k) EXPECT_NEAR(rs[k], rp[k], 1e-9) << k;
   const std::vector<double> rf = FitResiduals(d, pairs, t, o, truth, truth);
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(rf[c], 0.0, 1e-9) << c;
+}
+
+// FitOptions::head_sphere_at_centre: the head's extremum is the head's point
+// geodesically farthest from the body centre, on the top of the head but not
+// always at the crown (synthetic tpose seed 1, frame set 40: 3.9 cm behind
+// and 2.3 cm beside the head's axis, 12.0 cm from the truth Head joint). The
+// top of a head is about as far from the head's centre all round as the
+// crown is, half the head's height, more than the head capsule's radius (the
+// median sideways distance of its points, 8.5 cm here) plus the capsule
+// axis's end above the centre. An extremum on that dome off the crown pulls
+// the capsule's top sphere toward it; the sphere about the Head joint, of
+// radius the joint's depth below the top, holds the head where it is
+// (measured 30-60 degrees from the crown, behind and ahead: the Head joint
+// 6-16 mm off on the capsule's sphere, 0.6-1.8 mm on the centre's; the
+// other landmarks leave it a little freedom). At the crown the two residuals
+// are the same.
+TEST(Fit, AnExtremumOffTheCrownOnTheHeadsCentreSphereLeavesTheHeadInPlace) {
+  BodyDimensions d = Dims();
+  d.radius[kHead] = 0.085;
+  const PostureParams truth = SomePosture();
+  const ModelPose want = ForwardKinematics(d, truth);
+  const auto pairs = IntersectionPairs(d, RestPosture({0, 0, 1}, 0));
+  const Eigen::Vector3d centre = want.joints[kJHead];
+  const Eigen::Vector3d up = (want.landmarks[kLmHead] - centre).normalized();
+  const Eigen::Vector3d left = want.joints[kJLHip] - want.joints[kJRHip];
+  const Eigen::Vector3d ahead = left.cross(up).normalized();
+  const double half_height = d.head_centre_below_top;
+  ASSERT_NEAR((want.landmarks[kLmHead] - centre).norm(), half_height, 1e-9);
+  ASSERT_GT(half_height, d.radius[kHead] + 0.02);
+  ASSERT_TRUE(FitOptions().head_on_sphere && FitOptions().head_sphere_at_centre);
+  FitOptions capsule = LandmarkFitOptions();
+  capsule.head_on_sphere = true;
+  capsule.head_sphere_at_centre = false;
+  FitOptions at_centre = capsule;
+  at_centre.head_sphere_at_centre = true;
+  for (const double from_crown_deg : {30.0, 45.0, 60.0})
+    for (const double toward : {-1.0, 1.0}) {  // behind, ahead
+      SCOPED_TRACE(testing::Message() << from_crown_deg << " deg, " << toward);
+      const double a = from_crown_deg * M_PI / 180;
+      LandmarkTargets t = ExactTargets(d, truth);
+      t.position[kLmHead] =
+          centre + half_height * (std::sin(a) * toward * ahead + std::cos(a) * up);
+      const double moved_capsule =
+          JointMoved(d, FitFrom(d, pairs, t, capsule, truth), want, kJHead);
+      const double moved_centre =
+          JointMoved(d, FitFrom(d, pairs, t, at_centre, truth), want, kJHead);
+      EXPECT_LT(moved_centre, 0.003);
+      EXPECT_GT(moved_capsule, moved_centre + 0.003);
+    }
+  // The crown: the residuals of the two spheres are the same (zero) at the truth.
+  const LandmarkTargets crown = ExactTargets(d, truth);
+  const std::vector<double> rc = FitResiduals(d, pairs, crown, capsule, truth, truth);
+  const std::vector<double> rs = FitResiduals(d, pairs, crown, at_centre, truth, truth);
+  ASSERT_EQ(rc.size(), rs.size());
+  for (size_t k = 0; k < rc.size(); ++k) EXPECT_NEAR(rs[k], rc[k], 1e-9) << k;
 }
 
 // FitOptions::toe_angle_deg: each foot's extremum on its toe sphere, at the

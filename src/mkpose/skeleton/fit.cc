@@ -104,6 +104,9 @@ void FitOptions::Register(OptionRegistry* r, const std::string& p) {
   r->Add(p + "head_on_sphere", &head_on_sphere,
          "beyond eq. (1): the head's extremum pulls the nearest point of the head's "
          "sphere, not its top (false = paper)");
+  r->Add(p + "head_sphere_at_centre", &head_sphere_at_centre,
+         "beyond eq. (1), with head_on_sphere: the sphere centred at the Head joint, "
+         "its radius the joint's depth below the head's top");
   r->Add(p + "toe_angle_deg", &toe_angle_deg,
          "beyond eq. (1): a foot's extremum pulls the point of the toe sphere this angle "
          "from the foot's axis toward its top, degrees (0 = paper, the toe tip)");

@@ -215,6 +215,26 @@ struct FitOptions {
   // (6 / 0), and on wave, turn, tool and two_workers; the neck 0.3 mm worse,
   // the feet 0.1 mm worse; the edge figures within chance. false = paper.
   bool head_on_sphere = true;
+  // With head_on_sphere: the sphere centred at the Head joint (the head's
+  // centre, ProportionOptions::head_centre_below_top below its top, 11.4 cm
+  // at 1.75 m) with that distance as its radius, instead of the head
+  // capsule's top sphere (its axis end, the capsule's radius: the median
+  // sideways distance of the head's points, 8-9 cm). The extremum lies on the
+  // top of the head but seldom at the crown (synthetic tpose seed 1, frame
+  // set 40: 3.9 cm behind and 2.3 cm beside the axis, 12.0 cm from the truth
+  // Head joint), and the top of a head is about half its height from its
+  // centre all round, farther than the capsule's sphere reaches there: that
+  // sphere is drawn toward the extremum (the fitted head 1.5 cm behind the
+  // truth's at that frame set, 1.1 cm about the centre). The crown lies on
+  // both. Measured against false (3 s synthetic sequences, `mkpose run
+  // --threads 1`, means of each seed's truth median, seeds better / worse;
+  // README, "The head's sphere about its centre"): the head 19.5 -> 18.1 mm
+  // on arms_cross seeds 1-60 (57 / 3), 22.0 -> 20.2 on hand_on_hip 1-48
+  // (47 / 1), 17.5 -> 15.5 on tpose 1-6 (6 / 0), better or the same on
+  // wave, turn, tool and two_workers, with the naive graph too; all joints
+  // 0.1 mm better (38 / 11, 31 / 6), the neck 0-0.2 mm worse (16 / 28, 18 /
+  // 24), the edge figures within chance.
+  bool head_sphere_at_centre = true;
   // Beyond eq. (1): a foot's extremum pulls the point of the foot capsule's
   // toe sphere (its axis end, its radius) this angle from the foot's axis
   // toward the foot's top (at right angles to the foot, toward the shank),

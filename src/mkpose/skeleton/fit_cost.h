@@ -157,11 +157,18 @@ struct PostureCost {
         // FitOptions::head_on_sphere: from the nearest point of the head's
         // sphere (its centre the head capsule's axis end, radius the capsule's).
         const V3<T> pt = targets.position[l].cast<T>();
-        const V3<T> c = pose.b[kHead - 1];
-        const V3<T> d = pt - c;
         using std::sqrt;
+        V3<T> c = pose.b[kHead - 1];
+        T radius = T(dims.radius[kHead]);
+        if (options.head_sphere_at_centre) {
+          V3<T> u = pose.b[kHead - 1] - pose.a[kHead - 1];
+          u /= sqrt(u.squaredNorm() + T(1e-24));
+          c -= T(HeadAxisBeyondJoint(dims)) * u;
+          radius = T(dims.head_centre_below_top);
+        }
+        const V3<T> d = pt - c;
         const T n = sqrt(d.squaredNorm() + T(1e-12));
-        const T s = T(dims.radius[kHead]) / n;
+        const T s = radius / n;
         for (int e = 0; e < 3; ++e) r[e] = T(w) * (c[e] + s * d[e] - pt[e]);
       } else if ((l == kLmLFoot || l == kLmRFoot) && options.toe_angle_deg > 0) {
         // FitOptions::toe_angle_deg: from the point of the foot's toe sphere
