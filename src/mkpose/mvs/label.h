@@ -44,8 +44,9 @@ struct LabelOptions {
   // is the pelvis's or a thigh's, the one of the subject's pelvis and thighs
   // that holds the point deepest (the least axis distance / radius), so the
   // thighs do not take the side of the fat pelvis capsule where a hand rests.
-  // Against "axis" (synthetic, mkpose run --threads 1, invalid edges kept,
-  // means, seeds fewer / more): hand_on_hip 3 s (seeds 1-48) 7.43% -> 6.98%
+  // Against "axis" (synthetic, mkpose run --threads 1, before
+  // posture.fit.head_sphere_at_centre; invalid edges kept, means, seeds
+  // fewer / more): hand_on_hip 3 s (seeds 1-48) 7.43% -> 6.98%
   // (21 / 16; seed 3 20.8% -> 3.4%), 4 s (1-37) 9.97% -> 9.54% (21 / 11; two
   // seeds above 20% either way), arms_cross 3 s (1-48) 10.23% -> 10.25%; the
   // resting arm's elbow worse at 3 s (16 / 25), better at 4 s (21 / 12); no
