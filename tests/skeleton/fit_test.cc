@@ -977,8 +977,8 @@ TEST(Fit, AHeadExtremumOnTheFaceDoesNotTiltTheHeadOnItsSphere) {
   const PostureParams top = FitFrom(d, pairs, t, o, truth);
   EXPECT_GT(JointMoved(d, top, want, kJHead), 0.03) << "the top pulled to the face";
   o.head_on_sphere = true;
-  o.head_sphere_at_centre =
-      false;  // the capsule's top sphere (the next test: about the centre)
+  // The capsule's top sphere (the next test: the sphere about the centre).
+  o.head_sphere_at_centre = false;
   const PostureParams sphere = FitFrom(d, pairs, t, o, truth);
   EXPECT_LT(JointMoved(d, sphere, want, kJHead), 0.01);
   for (int j : {kJNeck, kJLHand, kJRHand, kJLFoot, kJRFoot})

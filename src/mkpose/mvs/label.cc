@@ -5,6 +5,7 @@
 #include <limits>
 #include <optional>
 #include <stdexcept>
+#include <utility>
 
 #include "mkpose/geometry/body.h"
 #include "mkpose/util/check.h"
@@ -172,6 +173,9 @@ std::vector<int> LabelPreviousPoints(const std::vector<Eigen::Vector3f>& points,
   std::vector<int> labels(points.size(), 0);
   const bool relative = options.contested == "relative";
   const bool hips_relative = options.contested == "hips_relative";
+  // hips_relative: the containing pelvis and thigh capsules of a point, as
+  // (axis distance / radius, label); reused from point to point.
+  std::vector<std::pair<double, int>> hips;
   // A point farther than half the axis plus the radius from a capsule's
   // centre is outside it (axis distance >= centre distance - half axis), so
   // most capsules are passed over without the point-segment distance. The
@@ -195,6 +199,7 @@ std::vector<int> LabelPreviousPoints(const std::vector<Eigen::Vector3f>& points,
     const Eigen::Vector3d p = points[i].cast<double>();
     double best_axis = std::numeric_limits<double>::infinity();
     int best = 0, inside = 0;
+    hips.clear();
     size_t k = 0;
     for (const SubjectCapsules& subject : posture)
       for (const Capsule& c : subject.capsules) {
@@ -211,26 +216,18 @@ std::vector<int> LabelPreviousPoints(const std::vector<Eigen::Vector3f>& points,
           best_axis = key;
           best = label;
         }
+        if (hips_relative && HipSegment(c.segment))
+          hips.push_back({radius > 0 ? axis / radius : axis, label});
       }
     // hips_relative: where the nearest axis is the pelvis's or a thigh's, the
     // one of that subject's pelvis and thighs that holds the point deepest
     // (the least axis distance / radius; ties: the lower label) takes it.
-    if (hips_relative && best != 0 && HipSegment(SegmentOfLabel(best))) {
-      double least_depth = std::numeric_limits<double>::infinity();
-      size_t m = 0;
-      for (const SubjectCapsules& subject : posture)
-        for (const Capsule& c : subject.capsules) {
-          const double radius = reach[m++].radius;
-          if (subject.subject != SubjectOfLabel(best) || !HipSegment(c.segment)) continue;
-          const double axis = PointSegmentDistance(p, c.a, c.b);
-          if (!(axis <= radius)) continue;
-          const double depth = radius > 0 ? axis / radius : axis;
-          const int label = LabelOf(subject.subject, c.segment);
-          if (depth < least_depth || (depth == least_depth && label < best)) {
-            least_depth = depth;
-            best = label;
-          }
-        }
+    if (!hips.empty() && best != 0 && HipSegment(SegmentOfLabel(best))) {
+      std::pair<double, int> deepest{std::numeric_limits<double>::infinity(), 0};
+      for (const std::pair<double, int>& h : hips)
+        if (SubjectOfLabel(h.second) == SubjectOfLabel(best))
+          deepest = std::min(deepest, h);
+      best = deepest.second;
     }
     labels[i] = best;
     if (inside > 0) ++s.labelled;

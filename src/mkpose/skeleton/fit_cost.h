@@ -158,14 +158,12 @@ struct PostureCost {
         // sphere (its centre the head capsule's axis end, radius the capsule's).
         const V3<T> pt = targets.position[l].cast<T>();
         using std::sqrt;
-        V3<T> c = pose.b[kHead - 1];
-        T radius = T(dims.radius[kHead]);
-        if (options.head_sphere_at_centre) {
-          V3<T> u = pose.b[kHead - 1] - pose.a[kHead - 1];
-          u /= sqrt(u.squaredNorm() + T(1e-24));
-          c -= T(HeadAxisBeyondJoint(dims)) * u;
-          radius = T(dims.head_centre_below_top);
-        }
+        // head_sphere_at_centre: about the Head joint, of radius its depth
+        // below the head's top.
+        const V3<T>& c =
+            options.head_sphere_at_centre ? pose.joints[kJHead] : pose.b[kHead - 1];
+        const T radius = T(options.head_sphere_at_centre ? dims.head_centre_below_top
+                                                         : dims.radius[kHead]);
         const V3<T> d = pt - c;
         const T n = sqrt(d.squaredNorm() + T(1e-12));
         const T s = radius / n;
