@@ -1050,6 +1050,74 @@ TEST(Fit, AnExtremumOffTheCrownOnTheHeadsCentreSphereLeavesTheHeadInPlace) {
   for (size_t k = 0; k < rc.size(); ++k) EXPECT_NEAR(rs[k], rc[k], 1e-9) << k;
 }
 
+// FitOptions::head_centroid_weight: the points labelled head hold the Head
+// joint across the head's axis. The head is an ellipsoid about the truth's
+// Head joint (12 cm up, 10 cm forward, 8 cm sideways: not the model's sphere
+// or capsule), seen down to 5 cm below the joint; its extremum is on the
+// face, 13.5 cm from the joint, and the neck's ring 2 cm ahead of the neck
+// (as where the refined graph moves the extremum to the front of the head).
+// Without the term the fitted Head goes forward with them, more than 2 cm
+// (measured: 2.7 cm); with it, it stays within 1.5 cm of the truth and at
+// most half as far (measured: 1.1 cm; the neck's ring, which the term does
+// not move, still tilts the neck). Labels of another segment or subject
+// and too few points leave the term out.
+TEST(Fit, ThePointsLabelledHeadHoldTheHeadOverThem) {
+  const BodyDimensions d = Dims();
+  const PostureParams truth = SomePosture();
+  const ModelPose want = ForwardKinematics(d, truth);
+  const auto pairs = IntersectionPairs(d, RestPosture({0, 0, 1}, 0));
+  const Eigen::Vector3d centre = want.joints[kJHead];
+  const Eigen::Vector3d up = (want.landmarks[kLmHead] - centre).normalized();
+  const Eigen::Vector3d left0 = want.joints[kJLHip] - want.joints[kJRHip];
+  const Eigen::Vector3d ahead = left0.cross(up).normalized();
+  const Eigen::Vector3d left = up.cross(ahead);
+  std::vector<Eigen::Vector3f> blob;
+  for (int i = 0; i < 40; ++i)
+    for (int j = 0; j < 20; ++j) {
+      const double az = 2 * M_PI * i / 40, el = M_PI * (j + 0.5) / 20 - M_PI / 2;
+      const Eigen::Vector3d p =
+          centre + 0.12 * std::sin(el) * up +
+          std::cos(el) * (0.10 * std::cos(az) * ahead + 0.08 * std::sin(az) * left);
+      if ((p - centre).dot(up) > -0.05) blob.push_back(p.cast<float>());
+    }
+  LandmarkTargets t = ExactTargets(d, truth);
+  const double a = 50 * M_PI / 180;
+  t.position[kLmHead] = centre + 0.135 * (std::sin(a) * ahead + std::cos(a) * up);
+  t.position[kNumPrimary + kLmNeck] += 0.02 * ahead;
+  FitOptions o;
+  o.surface_weight = 0;  // the landmarks and the head's points alone
+  ASSERT_EQ(o.head_centroid_weight, 1.0) << "the default the figures were measured at";
+  auto fit = [&](const FitOptions& options, const std::vector<int>* labels) {
+    PostureParams q = truth;
+    const FitSummary s = FitPosture(d, pairs, t, options, &q, nullptr, &blob, labels);
+    EXPECT_TRUE(s.usable()) << s.BriefReport();
+    return JointMoved(d, q, want, kJHead);
+  };
+  const std::vector<int> head(blob.size(), LabelOf(0, kHead));
+  const double held = fit(o, &head);
+  EXPECT_LT(held, 0.015);
+  FitOptions off = o;
+  off.head_centroid_weight = 0;
+  const double free = fit(off, &head);
+  EXPECT_GT(free, 0.02);
+  EXPECT_GT(free, 2 * held);
+  // No label, another segment's, another subject's head, too few points: no term.
+  const std::vector<int> torso(blob.size(), LabelOf(0, kTorso));
+  const std::vector<int> other(blob.size(), LabelOf(1, kHead));
+  EXPECT_EQ(fit(o, nullptr), free);
+  EXPECT_EQ(fit(o, &torso), free);
+  EXPECT_EQ(fit(o, &other), free);
+  FitOptions many = o;
+  many.head_centroid_min_points = static_cast<int>(blob.size()) + 1;
+  EXPECT_EQ(fit(many, &head), free);
+  // The residuals: 3 more with the term, the others the same.
+  const std::vector<double> with =
+      FitResiduals(d, pairs, t, o, truth, truth, &blob, &head);
+  const std::vector<double> without =
+      FitResiduals(d, pairs, t, off, truth, truth, &blob, &head);
+  ASSERT_EQ(with.size(), without.size() + 3);
+}
+
 // FitOptions::toe_angle_deg: each foot's extremum on its toe sphere, at the
 // option's angle from the foot's axis toward the foot's top (the top front
 // of the toes, where the visible foot ends when the sole is hidden against

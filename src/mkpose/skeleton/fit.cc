@@ -23,6 +23,7 @@ FitOptions LandmarkFitOptions() {
   o.surface_weight = 0;
   o.surface_rule = "axis";
   o.surface_labels = false;
+  o.head_centroid_weight = 0;
   return o;
 }
 
@@ -49,6 +50,8 @@ bool FitOptions::Check(std::string* why) const {
   MKPOSE_CHECK_OPTION(elbow_ring_along_share >= 0 && elbow_ring_along_share <= 1,
                       elbow_ring_along_share, "in [0, 1]");
   MKPOSE_CHECK_OPTION_GE(bent_elbow_ring_weight, 0.0);
+  MKPOSE_CHECK_OPTION_GE(head_centroid_weight, 0.0);
+  MKPOSE_CHECK_OPTION_GE(head_centroid_min_points, 1);
   MKPOSE_CHECK_OPTION(toe_angle_deg >= 0 && toe_angle_deg <= 90, toe_angle_deg,
                       "in [0, 90]");
   MKPOSE_CHECK_OPTION(elbow_ring_min_bend_rad >= 0 && elbow_ring_min_bend_rad < M_PI,
@@ -107,6 +110,13 @@ void FitOptions::Register(OptionRegistry* r, const std::string& p) {
   r->Add(p + "head_sphere_at_centre", &head_sphere_at_centre,
          "beyond eq. (1), with head_on_sphere: the sphere centred at the Head joint, "
          "its radius the joint's depth below the head's top");
+  r->Add(
+      p + "head_centroid_weight", &head_centroid_weight,
+      "beyond eq. (1): with the MVS's labels, a pull of the Head joint onto the centroid "
+      "of the points labelled head, across the head's axis, per unit of landmark "
+      "metres (0 = paper)");
+  r->Add(p + "head_centroid_min_points", &head_centroid_min_points,
+         "head_centroid_weight's term only with at least this many points labelled head");
   r->Add(p + "toe_angle_deg", &toe_angle_deg,
          "beyond eq. (1): a foot's extremum pulls the point of the toe sphere this angle "
          "from the foot's axis toward its top, degrees (0 = paper, the toe tip)");

@@ -235,6 +235,30 @@ struct FitOptions {
   // 0.1 mm better (38 / 11, 31 / 6), the neck 0-0.2 mm worse (16 / 28, 18 /
   // 24), the edge figures within chance.
   bool head_sphere_at_centre = true;
+  // Beyond eq. (1) and sec. 2.1 (whose labels trim the graph only): with the
+  // MVS's labels of the blob, a pull of the Head joint onto the centroid of
+  // the points labelled head, across the head's axis (the component along it
+  // is left to the extremum and the neck's ring: the labelled points reach
+  // down the neck and the chin is hidden, so the centroid lies 1.5-2 cm below
+  // the head's centre). Per unit of landmark metres. The head's extremum is
+  // one point whose place on the head the graph decides (on the face where
+  // the refined graph lengthens the paths up the chest, synthetic arms_cross
+  // seed 1, 4 s: the fitted head 3-4 cm ahead of the truth's in the hold);
+  // the head's points are all round it where the views are (the paper's four
+  // Kinects stand around the cell; from one side only the centroid is pulled
+  // toward the cameras). Measured at 1 against 0 (3 s synthetic sequences,
+  // `mkpose run --threads 1`, means of each seed's truth median, seeds better
+  // / worse; README, "The points labelled head"): the head 18.0 -> 10.4 mm
+  // on arms_cross seeds 1-48 (48 / 0), 20.2 -> 10.7 on hand_on_hip 1-48 (48 /
+  // 0), 15.4 -> 8.4 on tpose 1-6 (6 / 0); the all-joint median 0.2-0.7 mm
+  // better (44 / 1, 47 / 0, 6 / 0); the feet 0.1-0.2 mm worse; the edge
+  // figures within chance. Without the MVS (no labels) the term is absent.
+  // 0 = paper.
+  double head_centroid_weight = 1.0;
+  // head_centroid_weight's term only with at least this many points labelled
+  // head (fewer: the head is mostly hidden, and its centroid is that of what
+  // shows).
+  int head_centroid_min_points = 10;
   // Beyond eq. (1): a foot's extremum pulls the point of the foot capsule's
   // toe sphere (its axis end, its radius) this angle from the foot's axis
   // toward the foot's top (at right angles to the foot, toward the shank),
@@ -263,8 +287,8 @@ struct FitOptions {
 
 // The landmark fit: eq. (1), every intersection pair included, every ring
 // at its weight and the head's top on its extremum, with its temporal and
-// spine pulls, without the wrist pull and the surface term (FitOptions'
-// defaults before 2026-12-24).
+// spine pulls, without the wrist pull, the surface term and the head's
+// centroid (FitOptions' defaults before 2026-12-24).
 // The tests of the landmark fit's own properties and the benchmarks that
 // keep its figures comparable start from it.
 FitOptions LandmarkFitOptions();
@@ -317,8 +341,9 @@ FitSummary FitPosture(const BodyDimensions& dims,
 
 // The residuals of the fit at q (double), for tests and diagnostics: 3 per
 // valid landmark, one per pair, then the temporal term against `start`, the
-// trunk's temporal term, the straight-spine term, the straight-wrist term and
-// the surface term's samples of `surface`.
+// trunk's temporal term, the straight-spine term, the straight-wrist term,
+// the head's centroid term (3, with labels) and the surface term's samples of
+// `surface`.
 std::vector<double> FitResiduals(const BodyDimensions& dims,
                                  const std::vector<std::pair<int, int>>& pairs,
                                  const LandmarkTargets& targets,

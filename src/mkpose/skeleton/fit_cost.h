@@ -96,13 +96,25 @@ struct PostureCost {
         surface_capsule.push_back(c);
       }
     }
+    if (options.head_centroid_weight > 0 && blob != nullptr && blob_labels != nullptr &&
+        blob_labels->size() == blob->size()) {
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      int count = 0;
+      for (size_t i = 0; i < blob->size(); ++i)
+        if ((*blob_labels)[i] == kHead) sum += (*blob)[i].cast<double>(), ++count;
+      if (count >= options.head_centroid_min_points) {
+        head_centroid = sum / count;
+        has_head_centroid = true;
+      }
+    }
   }
   int num_residuals() const {
     return 3 * static_cast<int>(active.size()) + static_cast<int>(pairs.size()) +
            (options.temporal_weight > 0 ? kNumDof - kDofRootRx : 0) +
            (options.trunk_temporal_weight > 0 ? kDofSpine + 3 - kDofRootRx : 0) +
            (options.spine_straight_weight > 0 ? 3 : 0) +
-           (options.wrist_straight_weight > 0 ? 2 : 0) + static_cast<int>(surface.size());
+           (options.wrist_straight_weight > 0 ? 2 : 0) + (has_head_centroid ? 3 : 0) +
+           static_cast<int>(surface.size());
   }
 
   template <typename T>
@@ -245,6 +257,16 @@ struct PostureCost {
                 ? T(0)
                 : T(options.wrist_straight_weight) * q[side ? kDofRWrist : kDofLWrist];
       }
+    if (has_head_centroid) {
+      // FitOptions::head_centroid_weight: the Head joint's offset from the
+      // centroid of the points labelled head, across the head's axis.
+      using std::sqrt;
+      V3<T> axis = pose.b[kHead - 1] - pose.a[kHead - 1];
+      axis /= sqrt(axis.squaredNorm() + T(1e-24));
+      V3<T> d = pose.joints[kJHead] - head_centroid.cast<T>();
+      d -= d.dot(axis) * axis;
+      for (int c = 0; c < 3; ++c) residual[k++] = T(options.head_centroid_weight) * d[c];
+    }
     if (!surface.empty()) {
       // Decided on the scalar parts: a sample inside any capsule costs 0;
       // outside, it pulls the capsule with the nearest axis (a thin limb on
@@ -364,6 +386,8 @@ struct PostureCost {
   std::array<double, 2> toe_along_m{}, toe_up_m{};  // left, right: toe_angle_deg's point
   std::vector<Eigen::Vector3d> surface;  // the surface term's blob samples
   std::vector<int> surface_capsule;      // per sample: its label's capsule, or -1
+  bool has_head_centroid = false;        // FitOptions::head_centroid_weight's term
+  Eigen::Vector3d head_centroid = Eigen::Vector3d::Zero();
   // Off: every pair's distance in Jets (the reference the tests compare with).
   bool prune_separated_pairs = true;
   // Off: the surface samples' distances in full Jets (the reference).
