@@ -110,6 +110,8 @@ options:
   posture.fit.elbow_ring_min_bend_rad: 0.5
   posture.fit.head_on_sphere: true
   posture.fit.head_sphere_at_centre: true
+  posture.fit.head_centroid_weight: 1
+  posture.fit.head_centroid_min_points: 10
   posture.fit.toe_angle_deg: 45
   posture.fit.wrist_straight_weight: 0.5
   posture.fit.wrist_straight_without_ring_only: false
