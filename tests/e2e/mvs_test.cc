@@ -27,6 +27,16 @@ namespace fs = std::filesystem;
 
 // Median error of the extremities (head, hands, feet) against truth, over the
 // frame sets both runs tracked.
+// The truth median of `joint` (joints.csv), m.
+double JointTruthMedian(const fs::path& run, const std::string& joint) {
+  const auto rows = ReadCsv(run / "joints.csv");
+  const int j = Column(rows[0], "joint"), median = Column(rows[0], "truth_median_m");
+  for (size_t r = 1; r < rows.size(); ++r)
+    if (rows[r][j] == joint) return std::stod(rows[r][median]);
+  ADD_FAILURE() << joint << " not in " << run / "joints.csv";
+  return 0;
+}
+
 double ExtremityMedian(const fs::path& run) {
   const auto rows = ReadCsv(run / "joints.csv");
   const auto& h = rows[0];
@@ -91,6 +101,7 @@ struct MvsAndNaiveRuns {
   fs::path mvs;
   Json mvs_summary, naive_summary;
   double mvs_extremities, naive_extremities;
+  double mvs_head, naive_head;  // the Head's truth medians
 };
 
 MvsAndNaiveRuns RunBoth(const fs::path& seq, const std::string& name) {
@@ -98,7 +109,8 @@ MvsAndNaiveRuns RunBoth(const fs::path& seq, const std::string& name) {
   const fs::path naive = RunPipeline(seq, name + "_naive", {"mvs.enabled=false"});
   MvsAndNaiveRuns r{mvs, ReadJsonFile(mvs / "summary.json"),
                     ReadJsonFile(naive / "summary.json"), ExtremityMedian(mvs),
-                    ExtremityMedian(naive)};
+                    ExtremityMedian(naive),         JointTruthMedian(mvs, "Head"),
+                    JointTruthMedian(naive, "Head")};
   EXPECT_TRUE(r.naive_summary["graph"].is_null());
   return r;
 }
@@ -308,8 +320,14 @@ TEST(Mvs, InvalidEdgesAreSplitByContact) {
 // each, the refined graph keeps at most 20% of the naive graph's invalid
 // edges and at least 95% of its valid ones; and the head, hand and foot
 // errors (their mean over the seeds) are lower than with the naive graph.
+// The issue's figures on `seeds` 3 s sequences: on each, at most 20% of the
+// invalid edges and at least 95% of the valid ones kept, and the head better
+// with the MVS than without (posture.fit.head_centroid_weight: better on
+// every one of seeds 1-48 of arms_cross and hand_on_hip; seeds 1-6 of
+// arms_cross by 2.5-16.3 mm, seed 1 of hand_on_hip by 7.0 mm); on the mean
+// over the seeds the five extremities better, and the head by 3 mm.
 void ExpectIssueFigures(const std::string& scenario, int seeds = 1) {
-  double mvs = 0, naive = 0;
+  double mvs = 0, naive = 0, mvs_head = 0, naive_head = 0;
   for (int seed = 1; seed <= seeds; ++seed) {
     const std::string name = scenario + "_seed" + std::to_string(seed);
     // Seed 1 is the shared default sequence; the others are made here.
@@ -321,10 +339,14 @@ void ExpectIssueFigures(const std::string& scenario, int seeds = 1) {
     ASSERT_TRUE(g.is_object()) << name;
     EXPECT_LE(g["invalid_kept_pct"].AsNumber(), 20.0) << name;
     EXPECT_GE(g["valid_kept_pct"].AsNumber(), 95.0) << name;
+    EXPECT_LT(r.mvs_head, r.naive_head) << name;
     mvs += r.mvs_extremities / seeds;
     naive += r.naive_extremities / seeds;
+    mvs_head += r.mvs_head / seeds;
+    naive_head += r.naive_head / seeds;
   }
   EXPECT_LT(mvs, naive);
+  EXPECT_LT(mvs_head, naive_head - 0.003);
 }
 
 // Met on hand_on_hip since the contact band hangs its points as leaves
