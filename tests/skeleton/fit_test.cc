@@ -69,6 +69,20 @@ double JointMoved(const BodyDimensions& d, const PostureParams& q, const ModelPo
   return (ForwardKinematics(d, q).joints[joint] - want.joints[joint]).norm();
 }
 
+// `pose`'s Head joint with unit vectors up the head's axis, ahead of the body
+// (across the hips' line) and to its left.
+struct HeadAxes {
+  Eigen::Vector3d centre, up, ahead, left;
+};
+HeadAxes HeadAxesOf(const ModelPose& pose) {
+  HeadAxes h;
+  h.centre = pose.joints[kJHead];
+  h.up = (pose.landmarks[kLmHead] - h.centre).normalized();
+  h.ahead = (pose.joints[kJLHip] - pose.joints[kJRHip]).cross(h.up).normalized();
+  h.left = h.up.cross(h.ahead);
+  return h;
+}
+
 // The posture fitted to `t` from `start`, the fit expected usable.
 PostureParams FitFrom(const BodyDimensions& d,
                       const std::vector<std::pair<int, int>>& pairs,
@@ -1015,10 +1029,8 @@ TEST(Fit, AnExtremumOffTheCrownOnTheHeadsCentreSphereLeavesTheHeadInPlace) {
   const PostureParams truth = SomePosture();
   const ModelPose want = ForwardKinematics(d, truth);
   const auto pairs = IntersectionPairs(d, RestPosture({0, 0, 1}, 0));
-  const Eigen::Vector3d centre = want.joints[kJHead];
-  const Eigen::Vector3d up = (want.landmarks[kLmHead] - centre).normalized();
-  const Eigen::Vector3d left = want.joints[kJLHip] - want.joints[kJRHip];
-  const Eigen::Vector3d ahead = left.cross(up).normalized();
+  const HeadAxes h = HeadAxesOf(want);
+  const Eigen::Vector3d &centre = h.centre, &up = h.up, &ahead = h.ahead;
   const double half_height = d.head_centre_below_top;
   ASSERT_NEAR((want.landmarks[kLmHead] - centre).norm(), half_height, 1e-9);
   ASSERT_GT(half_height, d.radius[kHead] + 0.02);
@@ -1066,11 +1078,8 @@ TEST(Fit, ThePointsLabelledHeadHoldTheHeadOverThem) {
   const PostureParams truth = SomePosture();
   const ModelPose want = ForwardKinematics(d, truth);
   const auto pairs = IntersectionPairs(d, RestPosture({0, 0, 1}, 0));
-  const Eigen::Vector3d centre = want.joints[kJHead];
-  const Eigen::Vector3d up = (want.landmarks[kLmHead] - centre).normalized();
-  const Eigen::Vector3d left0 = want.joints[kJLHip] - want.joints[kJRHip];
-  const Eigen::Vector3d ahead = left0.cross(up).normalized();
-  const Eigen::Vector3d left = up.cross(ahead);
+  const HeadAxes h = HeadAxesOf(want);
+  const Eigen::Vector3d &centre = h.centre, &up = h.up, &ahead = h.ahead, &left = h.left;
   std::vector<Eigen::Vector3f> blob;
   for (int i = 0; i < 40; ++i)
     for (int j = 0; j < 20; ++j) {
