@@ -1072,7 +1072,8 @@ TEST(Fit, AnExtremumOffTheCrownOnTheHeadsCentreSphereLeavesTheHeadInPlace) {
 // (measured: 2.7 cm); with it, it stays within 1.5 cm of the truth and at
 // most half as far (measured: 1.1 cm; the neck's ring, which the term does
 // not move, still tilts the neck). Labels of another segment or subject
-// and too few points leave the term out.
+// and too few points leave the term out; labels for another number of
+// points are an error.
 TEST(Fit, ThePointsLabelledHeadHoldTheHeadOverThem) {
   const BodyDimensions d = Dims();
   const PostureParams truth = SomePosture();
@@ -1125,6 +1126,10 @@ TEST(Fit, ThePointsLabelledHeadHoldTheHeadOverThem) {
   const std::vector<double> without =
       FitResiduals(d, pairs, t, off, truth, truth, &blob, &head);
   ASSERT_EQ(with.size(), without.size() + 3);
+  // Labels for another number of points: an error, with or without the surface term.
+  const std::vector<int> fewer(blob.size() - 1, LabelOf(0, kHead));
+  EXPECT_THROW(FitResiduals(d, pairs, t, o, truth, truth, &blob, &fewer),
+               std::invalid_argument);
 }
 
 // FitOptions::toe_angle_deg: each foot's extremum on its toe sphere, at the

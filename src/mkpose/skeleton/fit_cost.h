@@ -76,13 +76,13 @@ struct PostureCost {
       toe_along_m[side] = r * std::cos(toe_angle);
       toe_up_m[side] = r * std::sin(toe_angle);
     }
+    if (blob != nullptr && blob_labels != nullptr && blob_labels->size() != blob->size())
+      throw std::invalid_argument("FitPosture: " + std::to_string(blob_labels->size()) +
+                                  " surface labels for " + std::to_string(blob->size()) +
+                                  " points");
     if (options.surface_weight > 0 && blob != nullptr && !blob->empty()) {
       const size_t n = blob->size();
       const size_t m = std::min<size_t>(n, static_cast<size_t>(options.surface_samples));
-      if (blob_labels != nullptr && blob_labels->size() != n)
-        throw std::invalid_argument("FitPosture: " + std::to_string(blob_labels->size()) +
-                                    " surface labels for " + std::to_string(n) +
-                                    " points");
       const bool labelled = blob_labels != nullptr && options.surface_labels;
       surface.reserve(m);
       for (size_t k = 0; k < m; ++k) {
@@ -96,12 +96,12 @@ struct PostureCost {
         surface_capsule.push_back(c);
       }
     }
-    if (options.head_centroid_weight > 0 && blob != nullptr && blob_labels != nullptr &&
-        blob_labels->size() == blob->size()) {
+    if (options.head_centroid_weight > 0 && blob != nullptr && blob_labels != nullptr) {
+      // FitOptions::head_centroid_weight: the blob's own subject's (0) head.
       Eigen::Vector3d sum = Eigen::Vector3d::Zero();
       int count = 0;
       for (size_t i = 0; i < blob->size(); ++i)
-        if ((*blob_labels)[i] == kHead) sum += (*blob)[i].cast<double>(), ++count;
+        if ((*blob_labels)[i] == LabelOf(0, kHead)) sum += (*blob)[i].cast<double>(), ++count;
       if (count >= options.head_centroid_min_points) {
         head_centroid = sum / count;
         has_head_centroid = true;
