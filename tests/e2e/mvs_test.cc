@@ -25,33 +25,27 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Median error of the extremities (head, hands, feet) against truth, over the
-// frame sets both runs tracked.
-// The truth median of `joint` (joints.csv), m.
-double JointTruthMedian(const fs::path& run, const std::string& joint) {
+// Each joint's truth median (joints.csv, m) of a one-subject run, by name.
+std::map<std::string, double> TruthMedians(const fs::path& run) {
   const auto rows = ReadCsv(run / "joints.csv");
-  const int j = Column(rows[0], "joint"), median = Column(rows[0], "truth_median_m");
+  const int joint = Column(rows[0], "joint"), median = Column(rows[0], "truth_median_m");
+  std::map<std::string, double> out;
   for (size_t r = 1; r < rows.size(); ++r)
-    if (rows[r][j] == joint) return std::stod(rows[r][median]);
-  ADD_FAILURE() << joint << " not in " << run / "joints.csv";
-  return 0;
+    EXPECT_TRUE(out.emplace(rows[r][joint], std::stod(rows[r][median])).second)
+        << rows[r][joint] << " twice in " << run / "joints.csv";
+  return out;
 }
 
-double ExtremityMedian(const fs::path& run) {
-  const auto rows = ReadCsv(run / "joints.csv");
-  const auto& h = rows[0];
-  const int joint = Column(h, "joint"), median = Column(h, "truth_median_m");
+// Median error of the extremities (head, hands, feet) against truth, over the
+// frame sets both runs tracked: the mean of their truth medians.
+double ExtremityMedian(const std::map<std::string, double>& medians) {
   double sum = 0;
-  int n = 0;
-  for (size_t r = 1; r < rows.size(); ++r) {
-    const std::string& j = rows[r][joint];
-    if (j == "Head" || j == "LHand" || j == "RHand" || j == "LFoot" || j == "RFoot") {
-      sum += std::stod(rows[r][median]);
-      ++n;
-    }
+  for (const char* j : {"Head", "LHand", "RHand", "LFoot", "RFoot"}) {
+    const auto it = medians.find(j);
+    EXPECT_NE(it, medians.end()) << j;
+    if (it != medians.end()) sum += it->second;
   }
-  EXPECT_EQ(n, 5);
-  return sum / n;
+  return sum / 5;
 }
 
 // Sums of labels.csv columns over the run's frame sets (empty cells: 0).
@@ -107,10 +101,14 @@ struct MvsAndNaiveRuns {
 MvsAndNaiveRuns RunBoth(const fs::path& seq, const std::string& name) {
   const fs::path mvs = RunPipeline(seq, name + "_mvs");
   const fs::path naive = RunPipeline(seq, name + "_naive", {"mvs.enabled=false"});
-  MvsAndNaiveRuns r{mvs, ReadJsonFile(mvs / "summary.json"),
-                    ReadJsonFile(naive / "summary.json"), ExtremityMedian(mvs),
-                    ExtremityMedian(naive),         JointTruthMedian(mvs, "Head"),
-                    JointTruthMedian(naive, "Head")};
+  const auto mvs_medians = TruthMedians(mvs), naive_medians = TruthMedians(naive);
+  MvsAndNaiveRuns r{mvs,
+                    ReadJsonFile(mvs / "summary.json"),
+                    ReadJsonFile(naive / "summary.json"),
+                    ExtremityMedian(mvs_medians),
+                    ExtremityMedian(naive_medians),
+                    mvs_medians.at("Head"),
+                    naive_medians.at("Head")};
   EXPECT_TRUE(r.naive_summary["graph"].is_null());
   return r;
 }
@@ -318,14 +316,11 @@ TEST(Mvs, InvalidEdgesAreSplitByContact) {
 
 // Issue 6's acceptance figures on the scenario's 3 s seeds 1..`seeds`: on
 // each, the refined graph keeps at most 20% of the naive graph's invalid
-// edges and at least 95% of its valid ones; and the head, hand and foot
-// errors (their mean over the seeds) are lower than with the naive graph.
-// The issue's figures on `seeds` 3 s sequences: on each, at most 20% of the
-// invalid edges and at least 95% of the valid ones kept, and the head better
-// with the MVS than without (posture.fit.head_centroid_weight: better on
-// every one of seeds 1-48 of arms_cross and hand_on_hip; seeds 1-6 of
-// arms_cross by 2.5-16.3 mm, seed 1 of hand_on_hip by 7.0 mm); on the mean
-// over the seeds the five extremities better, and the head by 3 mm.
+// edges and at least 95% of its valid ones, and the head is better than with
+// the naive graph (posture.fit.head_centroid_weight: better on every one of
+// seeds 1-48 of arms_cross and hand_on_hip; seeds 1-6 of arms_cross by
+// 2.5-16.3 mm, seed 1 of hand_on_hip by 7.0 mm); on the mean over the seeds
+// the head, hand and foot errors together are lower, and the head by 3 mm.
 void ExpectIssueFigures(const std::string& scenario, int seeds = 1) {
   double mvs = 0, naive = 0, mvs_head = 0, naive_head = 0;
   for (int seed = 1; seed <= seeds; ++seed) {

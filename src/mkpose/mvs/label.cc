@@ -211,13 +211,13 @@ std::vector<int> LabelPreviousPoints(const std::vector<Eigen::Vector3f>& points,
         ++inside;
         const int label = LabelOf(subject.subject, c.segment);
         // sec. 2.1: "we choose the closest segment".
-        const double key = relative && radius > 0 ? axis / radius : axis;
+        const double depth = radius > 0 ? axis / radius : axis;  // relative's key
+        const double key = relative ? depth : axis;
         if (key < best_axis || (key == best_axis && label < best)) {
           best_axis = key;
           best = label;
         }
-        if (hips_relative && HipSegment(c.segment))
-          hips.push_back({radius > 0 ? axis / radius : axis, label});
+        if (hips_relative && HipSegment(c.segment)) hips.push_back({depth, label});
       }
     // hips_relative: where the nearest axis is the pelvis's or a thigh's, the
     // one of that subject's pelvis and thighs that holds the point deepest

@@ -46,6 +46,13 @@ struct ScalarJetOf {
 template <typename T>
 constexpr bool kIsJet = !std::is_same_v<T, double>;
 
+// v / |v|, kept finite at 0 (the epsilon).
+template <typename T>
+V3<T> UnitT(const V3<T>& v) {
+  using std::sqrt;
+  return v / sqrt(v.squaredNorm() + T(1e-24));
+}
+
 struct PostureCost {
   // `blob` (optional): the points FitOptions::surface_weight's term samples.
   PostureCost(const BodyDimensions& dims, const std::vector<std::pair<int, int>>& pairs,
@@ -78,8 +85,8 @@ struct PostureCost {
     }
     if (blob != nullptr && blob_labels != nullptr && blob_labels->size() != blob->size())
       throw std::invalid_argument("FitPosture: " + std::to_string(blob_labels->size()) +
-                                  " surface labels for " + std::to_string(blob->size()) +
-                                  " points");
+                                  " labels for " + std::to_string(blob->size()) +
+                                  " blob points");
     if (options.surface_weight > 0 && blob != nullptr && !blob->empty()) {
       const size_t n = blob->size();
       const size_t m = std::min<size_t>(n, static_cast<size_t>(options.surface_samples));
@@ -189,12 +196,9 @@ struct PostureCost {
         const V3<T>& ankle = pose.a[ft - 1];
         const V3<T>& centre = pose.b[ft - 1];
         const V3<T>& knee = pose.a[ft - 2];
-        using std::sqrt;
-        V3<T> along = centre - ankle;
-        along /= sqrt(along.squaredNorm() + T(1e-24));
+        const V3<T> along = UnitT<T>(centre - ankle);
         V3<T> up = knee - ankle;
-        up -= up.dot(along) * along;
-        up /= sqrt(up.squaredNorm() + T(1e-24));
+        up = UnitT<T>(up - up.dot(along) * along);
         const T ca(toe_along_m[l - kLmLFoot]), sa(toe_up_m[l - kLmLFoot]);
         for (int c = 0; c < 3; ++c)
           r[c] = T(w) * (centre[c] + ca * along[c] + sa * up[c] - T(targets.position[l][c]));
@@ -260,9 +264,7 @@ struct PostureCost {
     if (has_head_centroid) {
       // FitOptions::head_centroid_weight: the Head joint's offset from the
       // centroid of the points labelled head, across the head's axis.
-      using std::sqrt;
-      V3<T> axis = pose.b[kHead - 1] - pose.a[kHead - 1];
-      axis /= sqrt(axis.squaredNorm() + T(1e-24));
+      const V3<T> axis = UnitT<T>(pose.b[kHead - 1] - pose.a[kHead - 1]);
       V3<T> d = pose.joints[kJHead] - head_centroid.cast<T>();
       d -= d.dot(axis) * axis;
       for (int c = 0; c < 3; ++c) residual[k++] = T(options.head_centroid_weight) * d[c];
