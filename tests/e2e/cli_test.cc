@@ -279,8 +279,8 @@ TEST(RunCli, WritesACompleteResultsFolder) {
   std::string text;
   ASSERT_EQ(RunMkpose("run " + seq.string() + " --out " + out.string() + " --quiet --threads 1", &text), 0) << text;
   for (const char* f :
-       {"config.yml", "joints.csv", "frames.csv", "latency.csv", "graph.csv",
-        "labels.csv", "segments.csv", "summary.json", "report.md"})
+       {"config.yml", "joints.csv", "frames.csv", "postures.csv", "latency.csv",
+        "graph.csv", "labels.csv", "segments.csv", "summary.json", "report.md"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   EXPECT_NE(text.find("All"), std::string::npos) << text;  // the per-joint table
   const std::string config = ReadFile(out / "config.yml");

@@ -75,6 +75,48 @@ TEST(Pipeline, TPoseWithinTheIssuesErrorBounds) {
   EXPECT_EQ(static_cast<int>(sets_seen.size()), frame_sets);
   EXPECT_GE(summary["frame_sets_with_posture"].AsNumber(), 0.8 * frame_sets);
   EXPECT_EQ(summary["frame_sets_initialisation"].AsNumber(), 1);
+
+  // postures.csv: a row per frame set and subject with a posture (frames.csv's
+  // rows with a fit cost), the 20 joints in metres. Scored again against
+  // truth/joints.csv at the row's host time, they give frames.csv's truth
+  // errors to the printed precision (a joint's columns swapped, or printed in
+  // another unit or frame, would not).
+  const auto postures = ReadCsv(out / "postures.csv");
+  ASSERT_GT(postures.size(), 1u);
+  const std::vector<std::string>& ph = postures[0];
+  const int fs_col = Column(frames[0], "frame_set"),
+            subject = Column(frames[0], "subject"), cost = Column(frames[0], "fit_cost");
+  std::map<std::pair<std::string, std::string>, size_t> frame_row;
+  for (size_t r = 1; r < frames.size(); ++r)
+    if (!frames[r][cost].empty()) frame_row[{frames[r][fs_col], frames[r][subject]}] = r;
+  EXPECT_EQ(postures.size() - 1, frame_row.size());
+  const SequenceInfo info = ReadSequenceInfo(seq / "sequence.yml");
+  SkeletonReader truth(seq / "truth" / "joints.csv", info.subjects,
+                       ReadViconCalibration(seq / "calibration" / "vicon.yml"));
+  int scored = 0;
+  for (size_t r = 1; r < postures.size(); ++r) {
+    const auto& row = postures[r];
+    ASSERT_EQ(row.size(), ph.size()) << "postures.csv row " << r;
+    const auto it =
+        frame_row.find({row[Column(ph, "frame_set")], row[Column(ph, "subject")]});
+    ASSERT_NE(it, frame_row.end())
+        << "postures.csv row " << r << " has no frames.csv row";
+    EXPECT_EQ(row[Column(ph, "status")], frames[it->second][status]);
+    const SkeletonSample t = truth.Sample(std::stod(row[Column(ph, "host_time_s")]));
+    ASSERT_EQ(t.position.size(), 1u);
+    for (int j = 0; j < kNumJoints; ++j) {
+      const std::string name = JointName(j);
+      Eigen::Vector3d p;
+      for (int k = 0; k < 3; ++k)
+        p[k] = std::stod(row[Column(ph, name + "_" + std::string(1, "xyz"[k]))]);
+      const std::string& terr = frames[it->second][Column(frames[0], "terr_" + name)];
+      ASSERT_FALSE(terr.empty()) << name << " at postures.csv row " << r;
+      EXPECT_NEAR((p - t.position[0][j]).norm(), std::stod(terr), 3e-6)
+          << name << " at postures.csv row " << r;
+      ++scored;
+    }
+  }
+  EXPECT_GE(scored, 0.8 * frame_sets * kNumJoints);
 }
 
 // landmarks.csv and summary.json's landmarks block score the landmark stage
@@ -317,8 +359,8 @@ TEST(Pipeline, ByteIdenticalTablesForAnyThreadCountAndRun) {
   const fs::path b = RunPipeline(seq, "det_t2", {}, 2);
   const fs::path c = RunPipeline(seq, "det_t2_again", {}, 2);
   for (const fs::path& other : {b, c}) {
-    for (const char* f :
-         {"joints.csv", "graph.csv", "labels.csv", "segments.csv", "landmarks.csv"})
+    for (const char* f : {"joints.csv", "postures.csv", "graph.csv", "labels.csv",
+                          "segments.csv", "landmarks.csv"})
       EXPECT_EQ(ReadFile(a / f), ReadFile(other / f)) << f << " differs in " << other;
     EXPECT_EQ(FramesWithoutTimings(a / "frames.csv"), FramesWithoutTimings(other / "frames.csv"));
     EXPECT_EQ(SummaryWithoutTimings(a / "summary.json"),

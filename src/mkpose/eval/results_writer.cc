@@ -166,6 +166,7 @@ ResultsWriter::ResultsWriter(const fs::path& dir, const ResultsHeader& header,
 
 void ResultsWriter::RemovePartial() {
   frames_.close();
+  postures_.close();
   graph_.close();
   labels_.close();
   segments_.close();
@@ -191,6 +192,11 @@ void ResultsWriter::OpenFiles() {
   frames_ << ",naive_edges,refined_edges";
   for (int s = 0; s < kNumStages; ++s) frames_ << ",ms_" << kStageNames[s];
   frames_ << ",ms_total\n";
+  postures_ = OpenOut(partial_ / "postures.csv");
+  postures_ << "frame_set,time_s,host_time_s,subject,track,status";
+  for (int j = 0; j < kNumJoints; ++j)
+    for (const char* axis : {"_x", "_y", "_z"}) postures_ << ',' << JointName(j) << axis;
+  postures_ << '\n';
   landmarks_ = OpenOut(partial_ / "landmarks.csv");
   landmarks_ << "frame_set,subject";
   for (int l = 0; l < kRecordPrimaries + kRecordSecondaries; ++l)
@@ -278,6 +284,13 @@ void ResultsWriter::Add(const FrameRecord& r) {
     for (int j = 0; j < kNumJoints; ++j) frames_ << ',' << F6(s.error_vicon_m[j]);
     for (int j = 0; j < kNumJoints; ++j) frames_ << ',' << F6(s.error_truth_m[j]);
     frames_ << ',' << I(s.naive_edges) << ',' << I(s.refined_edges) << timing.str();
+    if (s.has_posture) {
+      postures_ << r.frame_set << ',' << F6(r.time_s) << ',' << F6(r.host_time_s) << ','
+                << s.subject << ',' << s.track << ',' << s.status;
+      for (const auto& p : s.joints_m)
+        postures_ << ',' << F6(p[0]) << ',' << F6(p[1]) << ',' << F6(p[2]);
+      postures_ << '\n';
+    }
     if (s.counted) {
       any_posture = true;
       SubjectStats& st = Subject(s.subject);
@@ -395,6 +408,7 @@ void ResultsWriter::Add(const FrameRecord& r) {
   if (any_posture) ++with_posture_;
   if (any_posture && !any_vicon) ++frame_sets_without_vicon_;
   CheckWritten(frames_, partial_ / "frames.csv");
+  CheckWritten(postures_, partial_ / "postures.csv");
   CheckWritten(landmarks_, partial_ / "landmarks.csv");
   CheckWritten(graph_, partial_ / "graph.csv");
   CheckWritten(labels_, partial_ / "labels.csv");
@@ -823,6 +837,7 @@ void ResultsWriter::WriteSegmentRows(int64_t frame_set, const SubjectRecord& s) 
 
 std::string ResultsWriter::Finish(double wall_seconds) {
   CloseChecked(frames_, partial_ / "frames.csv");
+  CloseChecked(postures_, partial_ / "postures.csv");
   CloseChecked(graph_, partial_ / "graph.csv");
   CloseChecked(labels_, partial_ / "labels.csv");
   CloseChecked(segments_, partial_ / "segments.csv");

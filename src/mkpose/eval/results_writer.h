@@ -1,6 +1,6 @@
 // Writes a results folder (docs/RESULTS.md) while the sequence streams by:
-// frames.csv, graph.csv, labels.csv and landmarks.csv a row at a time; joints.csv,
-// latency.csv, summary.json and report.md at the end from streaming
+// frames.csv, postures.csv, graph.csv, labels.csv and landmarks.csv a row at a time;
+// joints.csv, latency.csv, summary.json and report.md at the end from streaming
 // statistics, so memory does not grow with the sequence. Everything goes to
 // DIR.partial/, renamed to DIR/ by Finish(); a writer destroyed without
 // Finish() removes the partial folder. A file the disk refuses (full, or over
@@ -81,7 +81,7 @@ class ResultsWriter {
   std::filesystem::path dir_, partial_;
   std::filesystem::path created_parents_;  // the highest parent of DIR made, or empty
   ResultsHeader header_;
-  std::ofstream frames_, graph_, labels_, segments_, landmarks_;
+  std::ofstream frames_, postures_, graph_, labels_, segments_, landmarks_;
   bool finished_ = false;
   std::vector<std::string> subject_order_;
   std::map<std::string, SubjectStats> subjects_;

@@ -426,6 +426,7 @@ RunSummary RunSequence(const fs::path& sequence, const fs::path& out,
     FrameRecord rec;
     rec.frame_set = fo.frame_set;
     rec.time_s = fo.host_time - first_time;
+    rec.host_time_s = fo.host_time;
     rec.time_spread_s = fo.time_spread_s;
     rec.views = fo.views;
     rec.foreground_points = fo.foreground_points;
@@ -450,6 +451,10 @@ RunSummary RunSequence(const fs::path& sequence, const fs::path& out,
                                       : "track" + std::to_string(so.track);
       // Initialisation frame sets are reported apart, never averaged in.
       sr.counted = so.has_posture && so.status != "initialised";
+      sr.has_posture = so.has_posture;
+      if (so.has_posture)
+        for (int j = 0; j < kNumJoints; ++j)
+          for (int k = 0; k < 3; ++k) sr.joints_m[j][k] = so.joints[j][k];
       if (so.has_posture && subject_of[s] >= 0) {
         if (vicon) sr.error_vicon_m = JointErrors(so.joints, vs, subject_of[s]);
         if (truth) sr.error_truth_m = JointErrors(so.joints, ts, subject_of[s]);

@@ -109,6 +109,10 @@ struct SubjectRecord {
   bool counted = false;  // errors enter joints.csv (posture present, not initialisation)
   std::array<double, kNumJoints> error_vicon_m;  // NaN: not evaluated
   std::array<double, kNumJoints> error_truth_m;
+  // The posture reported (postures.csv): the model's joints in the world
+  // frame (m), FORMAT.md's joint order; meaningful only with has_posture.
+  bool has_posture = false;
+  std::array<std::array<double, 3>, kNumJoints> joints_m{};
   // Graph statistics; -1 where not computed.
   int64_t naive_edges = -1, refined_edges = -1;
   int64_t rejected_a = -1, rejected_b = -1, rejected_c = -1;
@@ -140,6 +144,7 @@ struct SubjectRecord {
 struct FrameRecord {
   int frame_set = 0;
   double time_s = 0;  // host time minus the first frame set's
+  double host_time_s = 0;
   double time_spread_s = 0;
   int views = 0;
   int64_t foreground_points = 0;
