@@ -27,6 +27,8 @@ endif()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d video)
 find_package(Threads REQUIRED)
+# PNG pictures (io/png.cc); OpenCV's imgcodecs only as the tests' reference reader.
+find_package(PNG REQUIRED)
 # The YAML reader (io/yaml.cc); the files are still written with OpenCV.
 find_package(yaml-cpp 0.6 REQUIRED)
 if("cloud" IN_LIST MKPOSE_MODULES OR "synth" IN_LIST MKPOSE_MODULES)

@@ -13,7 +13,7 @@ if(TARGET mkpose_io)  # the run side needs io; the suite side builds without it
 endif()
 if(TARGET mkpose_pipeline)  # mkpose run: the streaming pass through the pipeline
   list(APPEND eval_run_sources run_sequence.cc)
-  list(APPEND eval_extra_deps mkpose_pipeline opencv_imgcodecs)
+  list(APPEND eval_extra_deps mkpose_pipeline)
 endif()
 
 mkpose_module(eval

@@ -7,14 +7,13 @@
 #include <deque>
 #include <fstream>
 #include <mutex>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 #include <thread>
 
 #include "mkpose/eval/metrics.h"
 #include "mkpose/eval/results_writer.h"
 #include "mkpose/io/kinect.h"
 #include "mkpose/io/pcd.h"
+#include "mkpose/io/png.h"
 #include "mkpose/io/recording.h"
 #include "mkpose/io/vicon.h"
 #include "mkpose/util/check.h"
@@ -147,11 +146,9 @@ void WriteViews(const fs::path& dir, const FrameOutput& out, const FrameSet* set
     for (size_t k = 0; k < calibrations.size() && k < set->views.size(); ++k) {
       const KinectFrame& view = set->views[k];
       if (!view.has_color) continue;
-      ImageU8 rgb = view.color.channels == 1 ? DemosaicGrbg(view.color) : view.color;
-      cv::Mat m(rgb.height, rgb.width, CV_8UC3, rgb.data.data()), bgr;
-      cv::cvtColor(m, bgr, cv::COLOR_RGB2BGR);
-      const fs::path png = dir / ("color_k" + std::to_string(k) + ".png");
-      if (!cv::imwrite(png.string(), bgr)) throw InputError(png, "could not be written");
+      const ImageU8 rgb =
+          view.color.channels == 1 ? DemosaicGrbg(view.color) : view.color;
+      WritePng(dir / ("color_k" + std::to_string(k) + ".png"), rgb);
       const fs::path overlay_csv = dir / ("overlay_k" + std::to_string(k) + ".csv");
       std::ofstream overlay = OpenOut(overlay_csv);
       overlay << "subject,joint,u,v,vicon_u,vicon_v\n";

@@ -1,9 +1,9 @@
 mkpose_module(io
-  SOURCES sequence.cc yaml.cc pnm.cc kinect.cc recording.cc vicon.cc pcd.cc
-  DEPS mkpose_geometry opencv_core opencv_imgproc yaml-cpp)
+  SOURCES sequence.cc yaml.cc pnm.cc png.cc kinect.cc recording.cc vicon.cc pcd.cc
+  DEPS mkpose_geometry opencv_core opencv_imgproc yaml-cpp PNG::PNG)
 
 # The io tests (and the benchmark) cross-check against the libraries' own versions (OpenCV's
-# projectPoints/undistortPoints, PCL's PCD reader and writer) without making
+# projectPoints/undistortPoints, its PNG reader, PCL's PCD reader and writer) without making
 # mkpose_io depend on them: linked to the test executable only, once
 # tests/CMakeLists.txt has created it (deferred to the end of the top level).
 function(mkpose_io_test_references)
@@ -13,7 +13,7 @@ function(mkpose_io_test_references)
   if(NOT TARGET mkpose_io_tests)
     return()
   endif()
-  target_link_libraries(mkpose_io_tests PRIVATE opencv_calib3d)
+  target_link_libraries(mkpose_io_tests PRIVATE opencv_calib3d opencv_imgcodecs)
   # The two shared libraries directly: PCLConfig.cmake would drag in VTK.
   find_library(MKPOSE_PCL_IO_LIBRARY NAMES pcl_io)
   find_library(MKPOSE_PCL_COMMON_LIBRARY NAMES pcl_common)
