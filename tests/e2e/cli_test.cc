@@ -94,7 +94,7 @@ TEST(RunCli, AFileTheDiskRefusesIsAnErrorNamingIt) {
   ASSERT_TRUE(WIFEXITED(status)) << text;
   EXPECT_EQ(WEXITSTATUS(status), 1) << text;
   EXPECT_NE(text.find("/views/"), std::string::npos) << text;
-  EXPECT_NE(text.find("could not be written"), std::string::npos) << text;
+  EXPECT_NE(text.find("write failed"), std::string::npos) << text;
   EXPECT_FALSE(fs::exists(out));
   EXPECT_FALSE(fs::exists(out.string() + ".partial"));
 }
