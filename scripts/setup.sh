@@ -5,7 +5,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libpcl-dev libopencv-dev libceres-dev libopenimageio-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libfreenect-dev libyaml-cpp-dev libpng-dev
+  libfreenect-dev libyaml-cpp-dev libpng-dev libqhull-dev
   clang libclang-rt-14-dev
   python3 python3-matplotlib python3-numpy
   parallel

@@ -4,13 +4,14 @@
 # The stages use only io's headers (KinectCalibration); io's library is linked
 # when it is built, for the tests that compare with its DepthProjector.
 #
-# PCL's segmentation and surface targets carry VTK in their link interface,
-# whose MPI dependency fails to configure here: those two shared libraries are
-# linked by file (they bring their own dependencies, qhull included).
+# PCL's segmentation target carries VTK in its link interface, whose MPI
+# dependency fails to configure here: that shared library is linked by file.
+# The convex hull is PCL's template compiled in blobs.cc on qhull (libqhull_r)
+# instead of libpcl_surface, which would load VTK at every start.
 find_library(MKPOSE_PCL_SEGMENTATION_LIBRARY NAMES pcl_segmentation REQUIRED)
-find_library(MKPOSE_PCL_SURFACE_LIBRARY NAMES pcl_surface REQUIRED)
+find_library(MKPOSE_QHULL_LIBRARY NAMES qhull_r REQUIRED)
 set(cloud_deps mkpose_geometry mkpose_util pcl_common pcl_filters pcl_search pcl_kdtree
-    ${MKPOSE_PCL_SEGMENTATION_LIBRARY} ${MKPOSE_PCL_SURFACE_LIBRARY})
+    ${MKPOSE_PCL_SEGMENTATION_LIBRARY} ${MKPOSE_QHULL_LIBRARY})
 if(TARGET mkpose_io)
   list(PREPEND cloud_deps mkpose_io)
 endif()

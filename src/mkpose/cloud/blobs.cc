@@ -5,11 +5,14 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/surface/convex_hull.h>
-
+// PCL's convex hull compiled here, on qhull directly: libpcl_surface's own
+// instantiation would load VTK's fifteen libraries at every start of mkpose
+// for it (bench/README.md, start-up).
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <pcl/surface/impl/convex_hull.hpp>
 #include <tuple>
 
 #include "mkpose/util/check.h"
