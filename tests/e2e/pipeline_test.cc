@@ -2,6 +2,7 @@
 // their ground truth (issue 5's and 6's acceptance figures).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -93,26 +94,41 @@ TEST(Pipeline, TPoseWithinTheIssuesErrorBounds) {
   const SequenceInfo info = ReadSequenceInfo(seq / "sequence.yml");
   SkeletonReader truth(seq / "truth" / "joints.csv", info.subjects,
                        ReadViconCalibration(seq / "calibration" / "vicon.yml"));
+  // The columns, looked up once: a joint's x, y, z here and its truth error
+  // in frames.csv.
+  const int p_set = Column(ph, "frame_set"), p_subject = Column(ph, "subject"),
+            p_status = Column(ph, "status"), p_time = Column(ph, "host_time_s");
+  ASSERT_TRUE(p_set >= 0 && p_subject >= 0 && p_status >= 0 && p_time >= 0);
+  std::array<std::array<int, 3>, kNumJoints> p_xyz;
+  std::array<int, kNumJoints> terr_col;
+  for (int j = 0; j < kNumJoints; ++j) {
+    const std::string name = JointName(j);
+    for (int k = 0; k < 3; ++k) {
+      p_xyz[j][k] = Column(ph, name + "_" + "xyz"[k]);
+      ASSERT_GE(p_xyz[j][k], 0) << name << "_"
+                                << "xyz"[k];
+    }
+    terr_col[j] = Column(frames[0], "terr_" + name);
+    ASSERT_GE(terr_col[j], 0) << name;
+  }
   int scored = 0;
   for (size_t r = 1; r < postures.size(); ++r) {
     const auto& row = postures[r];
     ASSERT_EQ(row.size(), ph.size()) << "postures.csv row " << r;
-    const auto it =
-        frame_row.find({row[Column(ph, "frame_set")], row[Column(ph, "subject")]});
+    const auto it = frame_row.find({row[p_set], row[p_subject]});
     ASSERT_NE(it, frame_row.end())
         << "postures.csv row " << r << " has no frames.csv row";
-    EXPECT_EQ(row[Column(ph, "status")], frames[it->second][status]);
-    const SkeletonSample t = truth.Sample(std::stod(row[Column(ph, "host_time_s")]));
+    const std::vector<std::string>& frame = frames[it->second];
+    EXPECT_EQ(row[p_status], frame[status]);
+    const SkeletonSample t = truth.Sample(std::stod(row[p_time]));
     ASSERT_EQ(t.position.size(), 1u);
     for (int j = 0; j < kNumJoints; ++j) {
-      const std::string name = JointName(j);
-      Eigen::Vector3d p;
-      for (int k = 0; k < 3; ++k)
-        p[k] = std::stod(row[Column(ph, name + "_" + std::string(1, "xyz"[k]))]);
-      const std::string& terr = frames[it->second][Column(frames[0], "terr_" + name)];
-      ASSERT_FALSE(terr.empty()) << name << " at postures.csv row " << r;
+      const Eigen::Vector3d p(std::stod(row[p_xyz[j][0]]), std::stod(row[p_xyz[j][1]]),
+                              std::stod(row[p_xyz[j][2]]));
+      const std::string& terr = frame[terr_col[j]];
+      ASSERT_FALSE(terr.empty()) << JointName(j) << " at postures.csv row " << r;
       EXPECT_NEAR((p - t.position[0][j]).norm(), std::stod(terr), 3e-6)
-          << name << " at postures.csv row " << r;
+          << JointName(j) << " at postures.csv row " << r;
       ++scored;
     }
   }

@@ -5,6 +5,7 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/surface/convex_hull.h>
+
 // PCL's convex hull compiled here, on qhull directly: libpcl_surface's own
 // instantiation would load VTK's fifteen libraries at every start of mkpose
 // for it (bench/README.md, start-up).

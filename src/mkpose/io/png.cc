@@ -2,9 +2,8 @@
 
 #include <png.h>
 
-#include <cstdlib>
-#include <memory>
 #include <string>
+#include <vector>
 
 #include "mkpose/io/file_internal.h"
 #include "mkpose/util/error.h"
@@ -26,15 +25,14 @@ void WritePng(const std::filesystem::path& file, const ImageU8& image) {
   png.width = static_cast<png_uint_32>(image.width);
   png.height = static_cast<png_uint_32>(image.height);
   png.format = image.channels == 3 ? PNG_FORMAT_RGB : PNG_FORMAT_GRAY;
-  png_alloc_size_t size = 0;
-  // First the size, then the bytes (libpng's simplified API).
-  if (!png_image_write_to_memory(&png, nullptr, &size, 0, image.data.data(), 0, nullptr))
-    throw InputError(file, std::string("cannot be encoded as PNG: ") + png.message);
-  std::unique_ptr<char[]> bytes(new char[size]);
-  if (!png_image_write_to_memory(&png, bytes.get(), &size, 0, image.data.data(), 0,
+  // One pass into a buffer of libpng's upper bound on the encoded size (a
+  // first call with no buffer would compress the image only to measure it).
+  png_alloc_size_t size = PNG_IMAGE_PNG_SIZE_MAX(png);
+  std::vector<unsigned char> bytes(size);
+  if (!png_image_write_to_memory(&png, bytes.data(), &size, 0, image.data.data(), 0,
                                  nullptr))
     throw InputError(file, std::string("cannot be encoded as PNG: ") + png.message);
-  internal::WriteFileBytes(file, bytes.get(), size);
+  internal::WriteFileBytes(file, bytes.data(), size);
 }
 
 }  // namespace mkpose
